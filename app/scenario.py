@@ -1,0 +1,662 @@
+"""Scenario files (TOML): what to simulate, read into frozen, validated dataclasses.
+
+A scenario names the lake, the grid, the initial patches, how they grow and drift, how long
+to run and what to write. Every value with a unit is written the way people write it
+("2 m/h", "0.5 km/day", "3 days") and converted to SI here. See README.md for the format;
+:data:`DEFAULT_TOML` is the built-in default (Taihu, three bays, two days).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+import tomllib
+from dataclasses import dataclass
+from datetime import datetime, timedelta, timezone
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+
+from app._params import check, from_table, param, unknown_key
+from app.errors import ScenarioError
+from app.units import parse
+
+__all__ = [
+    "DEFAULT_START",
+    "DEFAULT_TOML",
+    "DriftSpec",
+    "GridSpec",
+    "GrowthSpec",
+    "LakeSpec",
+    "OutputSpec",
+    "RenderSpec",
+    "Scenario",
+    "SeedMapSpec",
+    "SeedSpec",
+    "SolverSpec",
+    "default_scenario",
+    "load_scenario",
+    "parse_scenario",
+    "parse_size",
+]
+
+#: Simulated clock at time 0 when a scenario gives no ``start`` (and no station series).
+DEFAULT_START = datetime(2021, 5, 30, 8, 0, tzinfo=timezone(timedelta(hours=8)))
+
+#: The built-in default scenario (also ``examples/taihu.toml``).
+DEFAULT_TOML = """\
+# Taihu (the built-in GSHHG outline): bloom patches in the three northern bays,
+# growing for two days and drifting with a light south-westerly breeze.
+name = "Taihu, northern bays"
+start = 2021-05-30T08:00:00+08:00
+duration = "2 days"
+
+[lake]
+lake_at = [120.2, 31.2]
+
+[grid]
+cells = 300
+
+[[seeds]]   # Meiliang Bay
+lon = 120.20
+lat = 31.45
+radius = "1.5 km"
+
+[[seeds]]   # Zhushan Bay
+lon = 119.98
+lat = 31.40
+radius = "1.2 km"
+
+[[seeds]]   # Gonghu Bay
+lon = 120.35
+lat = 31.40
+radius = "1.2 km"
+
+[growth]
+speed = "0.25 km/day"
+
+[drift]
+wind_speed = "4 m/s"
+wind_from = 225        # degrees clockwise from north the wind blows FROM (south-west)
+wind_factor = 0.03
+
+[output]
+frames = 49
+
+[render]
+size = "1280x960"
+camera = "oblique"
+"""
+
+
+def _one_of(obj: Any, names: tuple[str, ...], section: str, required: bool) -> None:
+    given = [n for n in names if getattr(obj, n) is not None]
+    if len(given) > 1:
+        raise ScenarioError(
+            f"[{section}] gives {' and '.join(given)}; give only one of {', '.join(names)}"
+        )
+    if required and not given:
+        raise ScenarioError(f"[{section}] needs one of {', '.join(names)}")
+
+
+@dataclass(frozen=True)
+class LakeSpec:
+    """Where the lake comes from: exactly one of an outline file, a point, or a top-view image.
+
+    Parameters
+    ----------
+    file : pathlib.Path, optional
+        Outline (GeoJSON or ESRI Shapefile) in lon/lat.
+    lake_at : tuple of float, optional
+        (lon, lat) of a point on the built-in world lake map (GSHHG).
+    image : pathlib.Path, optional
+        Top-view picture of the lake (PNG/JPEG), water told from land by segmentation.
+    world_file : pathlib.Path, optional
+        World file of ``image`` (.pgw/.jgw); by default the image's name with that suffix.
+    crs : str, optional
+        Coordinate system of the world file, for example ``"EPSG:32651"``.
+    """
+
+    SECTION: ClassVar[str] = "lake"
+    file: Path | None = param(kind="path")
+    lake_at: tuple[float, float] | None = param(kind="pair")
+    image: Path | None = param(kind="path")
+    world_file: Path | None = param(kind="path")
+    crs: str | None = param(kind="str")
+
+    def __post_init__(self) -> None:
+        _one_of(self, ("file", "lake_at", "image"), self.SECTION, required=True)
+        if self.lake_at is not None:
+            lon, lat = self.lake_at
+            if not (-180 <= lon <= 360 and -90 <= lat <= 90):
+                raise ScenarioError(f"lake.lake_at = {list(self.lake_at)} is not a lon, lat")
+        if self.image is None and (self.world_file is not None or self.crs is not None):
+            raise ScenarioError("lake.world_file and lake.crs go with lake.image")
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """The simulation grid: a number of cells across the lake, or a cell size.
+
+    Parameters
+    ----------
+    cells : int
+        Cells along the longer side of the lake's bounding box (used unless ``spacing``).
+    spacing : float, optional
+        Cell size in metres ("200 m").
+    margin : float
+        Land margin around the lake in metres.
+    """
+
+    SECTION: ClassVar[str] = "grid"
+    cells: int = param(300, kind="int", lo=16, hi=4000)
+    spacing: float | None = param(unit="length", lo=1.0, hi=1e5)
+    margin: float | None = param(unit="length", lo=0.0, hi=1e5)
+
+    def __post_init__(self) -> None:
+        check(self, self.SECTION)
+
+
+@dataclass(frozen=True)
+class SeedSpec:
+    """One initial bloom patch: a disc on the water.
+
+    Parameters
+    ----------
+    lon, lat : float
+        Centre in degrees (WGS84).
+    radius : float
+        Radius in metres ("1.5 km").
+    """
+
+    SECTION: ClassVar[str] = "seeds"
+    lon: float = param(None, kind="float", lo=-180.0, hi=360.0)
+    lat: float = param(None, kind="float", lo=-90.0, hi=90.0)
+    radius: float = param(1000.0, unit="length", lo=0.0, hi=1e5, lo_open=True)
+
+    def __post_init__(self) -> None:
+        if self.lon is None or self.lat is None:
+            raise ScenarioError("every [[seeds]] entry needs lon and lat")
+        check(self, self.SECTION)
+
+
+@dataclass(frozen=True)
+class SeedMapSpec:
+    """Initial patches from an observed bloom map (a georeferenced satellite picture).
+
+    Parameters
+    ----------
+    file : pathlib.Path
+        The bloom picture (PNG), bloom bright or green over darker water.
+    world_file : pathlib.Path, optional
+        Its world file; by default the picture's name with ``.pgw``.
+    crs : str, optional
+        Coordinate system of the world file, for example ``"EPSG:32651"``.
+    threshold : float, optional
+        Bloom threshold handed to the reader (its default when not given).
+    """
+
+    SECTION: ClassVar[str] = "seed_map"
+    file: Path | None = param(kind="path")
+    world_file: Path | None = param(kind="path")
+    crs: str | None = param(kind="str")
+    threshold: float | None = param(kind="float")
+
+    def __post_init__(self) -> None:
+        if self.file is None:
+            raise ScenarioError("[seed_map] needs file")
+
+
+@dataclass(frozen=True)
+class GrowthSpec:
+    """How fast the patch edge moves along its normal: one speed, or a raster of speeds.
+
+    Parameters
+    ----------
+    speed : float
+        Normal speed in m/s ("0.5 m/h", "0.25 km/day"); negative for die-off.
+    raster : pathlib.Path, optional
+        A lon/lat grid of speeds (ESRI ASCII .asc, or .npz with lon, lat, value).
+    unit : str
+        Unit of the raster's values ("m/h").
+    """
+
+    SECTION: ClassVar[str] = "growth"
+    speed: float = param(0.0, unit="speed", lo=-10.0, hi=10.0)
+    raster: Path | None = param(kind="path")
+    unit: str = param("m/s", kind="str")
+
+    def __post_init__(self) -> None:
+        check(self, self.SECTION)
+        parse(f"1 {self.unit}", "speed", name="growth.unit")
+        if self.raster is not None and self.speed != 0.0:
+            raise ScenarioError("[growth] gives speed and raster; give only one")
+
+
+@dataclass(frozen=True)
+class DriftSpec:
+    """How the patches drift: one of four forms.
+
+    Directions are degrees clockwise from north. A drift goes TOWARDS its direction (as
+    currents are reported); a wind blows FROM its direction (as wind sensors report it), so
+    ``wind_from = 225`` (south-west wind) drifts the patches towards the north-east.
+
+    Parameters
+    ----------
+    speed, towards : float, optional
+        Constant surface drift: speed in m/s ("2 km/h") and the direction it goes towards.
+    wind_speed, wind_from : float, optional
+        Constant wind: speed in m/s and the direction it blows from.
+    station : pathlib.Path, optional
+        Wind station time series, CSV with columns time, speed, direction (from).
+    speed_unit : str
+        Unit of the station's speed column ("m/s", "km/h", "knots").
+    wind_factor : float
+        Surface drift as a fraction of the wind speed (about 0.03).
+    field : pathlib.Path, optional
+        Gridded drift field (.npz with lon, lat, u, v, optionally time_s), in m/s.
+    field_factor : float
+        Factor applied to the field (1 for currents; about 0.03 for a wind field).
+    """
+
+    SECTION: ClassVar[str] = "drift"
+    speed: float | None = param(unit="speed", lo=0.0, hi=20.0)
+    towards: float | None = param(kind="float", lo=-360.0, hi=360.0)
+    wind_speed: float | None = param(unit="speed", lo=0.0, hi=100.0)
+    wind_from: float | None = param(kind="float", lo=-360.0, hi=360.0)
+    station: Path | None = param(kind="path")
+    speed_unit: str = param("m/s", kind="str")
+    wind_factor: float = param(0.03, kind="float", lo=0.0, hi=1.0)
+    field: Path | None = param(kind="path")
+    field_factor: float = param(1.0, kind="float", lo=-10.0, hi=10.0)
+
+    def __post_init__(self) -> None:
+        check(self, self.SECTION)
+        parse(f"1 {self.speed_unit}", "speed", name="drift.speed_unit")
+        _one_of(self, ("speed", "wind_speed", "station", "field"), self.SECTION, required=False)
+        if (self.speed is None) != (self.towards is None):
+            raise ScenarioError("[drift] speed and towards go together; give both")
+        if (self.wind_speed is None) != (self.wind_from is None):
+            raise ScenarioError("[drift] wind_speed and wind_from go together; give both")
+
+    @property
+    def kind(self) -> str:
+        """Which form is given: "none", "constant", "wind", "station" or "field"."""
+        for name, kind in (("speed", "constant"), ("wind_speed", "wind"), ("station", "station")):
+            if getattr(self, name) is not None:
+                return kind
+        return "field" if self.field is not None else "none"
+
+
+@dataclass(frozen=True)
+class OutputSpec:
+    """When results are recorded and what else is written.
+
+    Parameters
+    ----------
+    frames : int
+        Number of output times, evenly spaced from 0 to the duration (both included).
+    every : float, optional
+        Time between output times in seconds ("1 h"), instead of ``frames``.
+    times : tuple of float, optional
+        Explicit output times in seconds (["0 h", "6 h", "1 day"]); 0 and the duration are
+        added.
+    movie : pathlib.Path, optional
+        Movie file to write (.mp4 or .gif).
+    fps : int
+        Frames per second of the movie.
+    """
+
+    SECTION: ClassVar[str] = "output"
+    frames: int = param(25, kind="int", lo=2, hi=100000)
+    every: float | None = param(unit="time", lo=0.0, lo_open=True)
+    times: tuple[float, ...] | None = param(kind="list")
+    movie: Path | None = param(kind="path")
+    fps: int = param(10, kind="int", lo=1, hi=120)
+
+    def __post_init__(self) -> None:
+        check(self, self.SECTION)
+        if self.every is not None and self.times is not None:
+            raise ScenarioError("[output] gives every and times; give only one")
+        if self.times is not None:
+            values = tuple(
+                v if isinstance(v, float) else parse(v, "time", name="output.times")
+                for v in self.times
+            )
+            if any(not np.isfinite(v) or v < 0 for v in values):
+                raise ScenarioError("output.times must be times >= 0")
+            object.__setattr__(self, "times", values)
+        if self.movie is not None and self.movie.suffix.lower() not in (".mp4", ".gif"):
+            raise ScenarioError(f"movie {str(self.movie)!r} must end in .mp4 or .gif")
+
+    def times_for(self, duration: float) -> np.ndarray:
+        """Return the increasing output times in seconds, from 0 to ``duration``.
+
+        Parameters
+        ----------
+        duration : float
+            Simulated duration in seconds.
+
+        Returns
+        -------
+        numpy.ndarray
+            Output times, the first 0 and the last ``duration``.
+        """
+        if self.times is not None:
+            inner = [t for t in self.times if 0 < t < duration]
+            times = np.unique(np.array([0.0, *inner, duration]))
+        elif self.every is not None:
+            times = np.arange(0.0, duration, self.every)
+            times = np.append(times[times < duration - 1e-9 * duration], duration)
+        else:
+            times = np.linspace(0.0, duration, self.frames)
+        return times
+
+
+def parse_size(value: Any, name: str = "render.size") -> tuple[int, int]:
+    """Read a frame size written as ``"1280x960"`` or ``[1280, 960]``.
+
+    Parameters
+    ----------
+    value : str or sequence of int
+        The size.
+    name : str, optional
+        Its name, for messages.
+
+    Returns
+    -------
+    tuple of int
+        (width, height) in pixels.
+
+    Raises
+    ------
+    ScenarioError
+        When it is not two whole numbers between 16 and 8192.
+    """
+    if isinstance(value, str):
+        match = re.fullmatch(r"\s*(\d+)\s*[xX×]\s*(\d+)\s*", value)
+        size = (int(match.group(1)), int(match.group(2))) if match else None
+    elif (
+        isinstance(value, list | tuple)
+        and len(value) == 2
+        and all(isinstance(v, int) and not isinstance(v, bool) for v in value)
+    ):
+        size = (int(value[0]), int(value[1]))
+    else:
+        size = None
+    if size is None or not all(16 <= s <= 8192 for s in size):
+        raise ScenarioError(
+            f"{name} = {value!r} is not a frame size; write WIDTHxHEIGHT, such as 1280x960 "
+            "(each 16 to 8192 pixels)"
+        )
+    return size
+
+
+def _colour(value: Any, name: str) -> tuple[float, float, float]:
+    if isinstance(value, str):
+        match = re.fullmatch(r"#?([0-9a-fA-F]{6})", value.strip())
+        if match:
+            h = match.group(1)
+            return tuple(int(h[i : i + 2], 16) / 255.0 for i in (0, 2, 4))
+    elif isinstance(value, list | tuple) and len(value) == 3:
+        rgb = tuple(float(v) for v in value if isinstance(v, int | float))
+        if len(rgb) == 3 and all(0.0 <= c <= 1.0 for c in rgb):
+            return rgb
+    raise ScenarioError(
+        f'{name} = {value!r} is not a colour; write "#5c9e29" or [0.36, 0.62, 0.16]'
+    )
+
+
+@dataclass(frozen=True)
+class RenderSpec:
+    """Drawing options; they map one to one onto :class:`app.case.RenderOptions`.
+
+    Parameters
+    ----------
+    size : tuple of int
+        Frame size (width, height), written "1280x960".
+    bloom_color, front_color : tuple of float, optional
+        Colours of the bloom and of the phi = 0 line, "#rrggbb" or [r, g, b] in [0, 1].
+    bloom_opacity : float, optional
+        Opacity of the bloom, in (0, 1].
+    camera : {"oblique", "top"}, optional
+        Initial camera.
+    vertical_exaggeration : float, optional
+        Factor on terrain heights.
+    """
+
+    SECTION: ClassVar[str] = "render"
+    size: tuple[int, int] = param((1280, 960))
+    bloom_color: tuple[float, float, float] | None = param()
+    front_color: tuple[float, float, float] | None = param()
+    bloom_opacity: float | None = param(kind="float", lo=0.0, hi=1.0, lo_open=True)
+    camera: str | None = param(kind="str")
+    vertical_exaggeration: float | None = param(kind="float", lo=0.0, hi=1000.0)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "size", parse_size(self.size))
+        for name in ("bloom_color", "front_color"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, _colour(getattr(self, name), f"render.{name}"))
+        if self.camera is not None and self.camera not in ("oblique", "top"):
+            raise ScenarioError(f'render.camera = {self.camera!r}; use "oblique" or "top"')
+        check(self, self.SECTION)
+
+    def options(self) -> Any:
+        """Return the matching :class:`app.case.RenderOptions`."""
+        from app.case import RenderOptions
+
+        given = {
+            "size": self.size,
+            "bloom_rgb": self.bloom_color,
+            "front_rgb": self.front_color,
+            "bloom_opacity": self.bloom_opacity,
+            "camera": self.camera,
+            "vertical_exaggeration": self.vertical_exaggeration,
+        }
+        return RenderOptions(**{k: v for k, v in given.items() if v is not None})
+
+
+@dataclass(frozen=True)
+class SolverSpec:
+    """Numerical settings handed to :class:`solver.Simulation` (its defaults when not given).
+
+    Parameters
+    ----------
+    cfl : float, optional
+        Courant number of each step.
+    reinit_every : int, optional
+        Steps between reinitialisations of phi to a signed distance.
+    scheme : str, optional
+        Advection scheme name understood by the solver.
+    """
+
+    SECTION: ClassVar[str] = "solver"
+    cfl: float | None = param(kind="float", lo=0.0, hi=10.0, lo_open=True)
+    reinit_every: int | None = param(kind="int", lo=0, hi=100000)
+    scheme: str | None = param(kind="str")
+
+    def __post_init__(self) -> None:
+        check(self, self.SECTION)
+
+    def kwargs(self) -> dict[str, Any]:
+        """Return the settings that were given, as keyword arguments."""
+        return {
+            f.name: getattr(self, f.name)
+            for f in dataclasses.fields(self)
+            if getattr(self, f.name) is not None
+        }
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A whole scenario file.
+
+    Parameters
+    ----------
+    name : str
+        Title shown in the viewer and exports.
+    duration : float
+        Simulated time in seconds ("2 days").
+    start : datetime, optional
+        Simulated clock at time 0 (a TOML date-time); by default the station series' first
+        time, else :data:`DEFAULT_START`.
+    lake, grid, growth, drift, output, render, solver
+        The sections.
+    seeds : tuple of SeedSpec
+        Initial discs (``[[seeds]]``).
+    seed_map : SeedMapSpec, optional
+        Initial patches from an observed bloom map, instead of (or as well as) seeds.
+    source : str
+        Where the scenario came from, for messages.
+    """
+
+    name: str
+    duration: float
+    lake: LakeSpec
+    start: datetime | None = None
+    grid: GridSpec = GridSpec()
+    seeds: tuple[SeedSpec, ...] = ()
+    seed_map: SeedMapSpec | None = None
+    growth: GrowthSpec = GrowthSpec()
+    drift: DriftSpec = DriftSpec()
+    output: OutputSpec = OutputSpec()
+    render: RenderSpec = RenderSpec()
+    solver: SolverSpec = SolverSpec()
+    source: str = "<scenario>"
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.duration) and self.duration > 0):
+            raise ScenarioError(f"{self.source}: duration must be more than 0 s")
+        if not self.seeds and self.seed_map is None:
+            raise ScenarioError(f"{self.source}: no initial patches; add [[seeds]] or [seed_map]")
+
+    @property
+    def output_times(self) -> np.ndarray:
+        """Output times in seconds, from 0 to the duration."""
+        return self.output.times_for(self.duration)
+
+    def replace(self, **changes: Any) -> Scenario:
+        """Return a copy with the given fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+
+_SECTIONS = {
+    "lake": LakeSpec,
+    "grid": GridSpec,
+    "seed_map": SeedMapSpec,
+    "growth": GrowthSpec,
+    "drift": DriftSpec,
+    "output": OutputSpec,
+    "render": RenderSpec,
+    "solver": SolverSpec,
+}
+_TOP = ["name", "start", "duration", "seeds", *_SECTIONS]
+
+
+def _start(value: Any, where: str) -> datetime:
+    if isinstance(value, datetime):
+        return value
+    if isinstance(value, str):
+        try:
+            return datetime.fromisoformat(value)
+        except ValueError:
+            pass
+    raise ScenarioError(
+        f"{where}: start = {value!r} is not a date and time; write 2021-05-30T08:00:00+08:00"
+    )
+
+
+def parse_scenario(
+    data: dict[str, Any], *, source: str = "<scenario>", base: Path | None = None
+) -> Scenario:
+    """Build a :class:`Scenario` from a parsed TOML document.
+
+    Parameters
+    ----------
+    data : dict
+        The document (as from :func:`tomllib.loads`).
+    source : str, optional
+        Where it came from, for messages.
+    base : pathlib.Path, optional
+        Folder that relative file names are resolved against.
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+
+    Raises
+    ------
+    ScenarioError
+        For an unknown key (with the closest valid one suggested), a missing section, a bad
+        unit or a value out of range.
+    """
+    for key in data:
+        if key not in _TOP:
+            raise unknown_key(key, _TOP, source)
+    if "lake" not in data:
+        raise ScenarioError(f"{source}: no [lake]; add lake_at = [lon, lat], file or image")
+    if "duration" not in data:
+        raise ScenarioError(f'{source}: no duration; add duration = "2 days"')
+    kw: dict[str, Any] = {"source": source}
+    kw["name"] = data.get("name", Path(source).stem)
+    if not isinstance(kw["name"], str):
+        raise ScenarioError(f"{source}: name = {kw['name']!r} is not text")
+    try:
+        kw["duration"] = parse(data["duration"], "time", name="duration")
+    except ScenarioError as error:
+        raise ScenarioError(f"{source}: {error}") from None
+    if "start" in data:
+        kw["start"] = _start(data["start"], source)
+    for key, cls in _SECTIONS.items():
+        if key in data:
+            kw[key] = from_table(cls, data[key], section=key, where=source, base=base)
+    seeds = data.get("seeds", [])
+    if isinstance(seeds, dict):
+        seeds = [seeds]
+    if not isinstance(seeds, list):
+        raise ScenarioError(f"{source}: seeds must be [[seeds]] tables with lon, lat, radius")
+    kw["seeds"] = tuple(
+        from_table(SeedSpec, s, section="seeds", where=source, base=base) for s in seeds
+    )
+    return Scenario(**kw)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read a scenario file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The TOML file; relative file names inside it are relative to its folder.
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+
+    Raises
+    ------
+    ScenarioError
+        When the file is missing, unreadable or not valid TOML, or its content is bad.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"scenario file {str(path)!r} not found") from None
+    except (OSError, UnicodeDecodeError) as error:
+        reason = getattr(error, "strerror", None) or str(error)
+        raise ScenarioError(f"cannot read scenario file {str(path)!r}: {reason}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ScenarioError(f"{path}: not valid TOML: {error}") from None
+    return parse_scenario(data, source=str(path), base=path.resolve().parent)
+
+
+def default_scenario() -> Scenario:
+    """Return the built-in default: Taihu, three northern bays, two days."""
+    return parse_scenario(tomllib.loads(DEFAULT_TOML), source="built-in default")

@@ -1,0 +1,159 @@
+from __future__ import annotations
+
+import tomllib
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from app.errors import ScenarioError
+from app.scenario import (
+    DEFAULT_TOML,
+    OutputSpec,
+    RenderSpec,
+    default_scenario,
+    load_scenario,
+    parse_scenario,
+    parse_size,
+)
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+MINIMAL = """
+duration = "12 h"
+[lake]
+lake_at = [120.2, 31.2]
+[[seeds]]
+lon = 120.2
+lat = 31.45
+radius = "2 km"
+"""
+
+
+def scenario(extra: str = "", base: str = MINIMAL):
+    top = extra if not extra.lstrip().startswith("[") else ""
+    rest = extra if not top else ""
+    return parse_scenario(tomllib.loads(top + base + rest), source="test.toml")
+
+
+def test_minimal_defaults():
+    s = scenario()
+    assert s.duration == 12 * 3600
+    assert s.lake.lake_at == (120.2, 31.2)
+    assert s.seeds[0].radius == 2000.0
+    assert s.growth.speed == 0.0
+    assert s.drift.kind == "none"
+    assert s.grid.cells == 300
+    assert s.start is None
+    np.testing.assert_allclose(s.output_times, np.linspace(0, 12 * 3600, 25))
+
+
+def test_default_scenario_matches_example():
+    s = default_scenario()
+    assert s.duration == 2 * 86400
+    assert len(s.seeds) == 3
+    assert s.start == datetime.fromisoformat("2021-05-30T08:00:00+08:00")
+    assert s.drift.kind == "wind"
+    example = load_scenario(EXAMPLES / "taihu.toml")
+    assert example.replace(source="built-in default") == s
+    assert (EXAMPLES / "taihu.toml").read_text() == DEFAULT_TOML
+
+
+def test_units_are_converted():
+    s = scenario('[growth]\nspeed = "-0.5 m/h"\n[drift]\nspeed = "1.8 km/h"\ntowards = 90\n')
+    assert s.growth.speed == pytest.approx(-0.5 / 3600)
+    assert s.drift.speed == pytest.approx(0.5)
+    assert s.drift.kind == "constant"
+
+
+def test_output_every_and_times():
+    assert list(OutputSpec(every=5 * 3600.0).times_for(12 * 3600.0)) == [
+        0,
+        5 * 3600,
+        10 * 3600,
+        12 * 3600,
+    ]
+    s = scenario('[output]\ntimes = ["6 h", "1 h"]\n')
+    assert list(s.output_times) == [0, 3600, 6 * 3600, 12 * 3600]
+
+
+def test_relative_paths_resolve_against_the_scenario_folder(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text(MINIMAL + '[drift]\nstation = "wind.csv"\n')
+    s = load_scenario(path)
+    assert s.drift.station == tmp_path / "wind.csv"
+    assert s.source == str(path)
+
+
+@pytest.mark.parametrize(
+    ("extra", "match"),
+    [
+        ("durration = 3\n", r"test.toml: unknown key 'durration'; did you mean 'duration'\?"),
+        ("[grid]\ncell = 100\n", r"\[grid\]: unknown key 'cell'; did you mean 'cells'\?"),
+        ("[drift]\nwind_form = 90\n", r"unknown key 'wind_form'; did you mean 'wind_from'\?"),
+        ("[growth]\nsped = 1\n", r"unknown key 'sped'; did you mean 'speed'\?"),
+        ("[render]\nzzz = 1\n", r"unknown key 'zzz'; valid keys are"),
+        ('[growth]\nspeed = "2 furlongs/h"\n', r"growth\.speed = '2 furlongs/h'.*unknown"),
+        ("[grid]\ncells = 3\n", r"grid\.cells = 3 is out of range \(must be >= 16"),
+        ("[grid]\ncells = 1.5\n", r"grid\.cells = 1.5 is not a whole number"),
+        ("[drift]\nspeed = '1 m/s'\n", r"speed and towards go together"),
+        (
+            "[drift]\nspeed = '1 m/s'\ntowards = 0\nwind_speed = 1\nwind_from = 0\n",
+            r"give only one of",
+        ),
+        ("[drift]\nwind_factor = 3\n", r"drift\.wind_factor = 3 is out of range"),
+        ("[render]\nsize = '640by480'\n", r"render\.size = '640by480' is not a frame size"),
+        ("[render]\ncamera = 'side'\n", r"render\.camera = 'side'"),
+        ("[render]\nbloom_color = 'green'\n", r"render\.bloom_color = 'green' is not a colour"),
+        ("[output]\nmovie = 'out.avi'\n", r"must end in \.mp4 or \.gif"),
+        ("start = 'yesterday'\n", r"start = 'yesterday' is not a date and time"),
+        ("grid = 5\n", r"\[grid\] must be a table"),
+    ],
+)
+def test_bad_values(extra, match):
+    with pytest.raises(ScenarioError, match=match):
+        scenario(extra)
+
+
+def test_bad_seed_entries():
+    with pytest.raises(ScenarioError, match=r"seeds\.radius = -1 m is out of range"):
+        scenario("[[seeds]]\nlon = 120\nlat = 31\nradius = '-1 m'\n")
+    with pytest.raises(ScenarioError, match=r"needs lon and lat"):
+        scenario("[[seeds]]\nlon = 120\n")
+
+
+def test_required_parts():
+    with pytest.raises(ScenarioError, match=r"no \[lake\]"):
+        parse_scenario({"duration": "1 h"}, source="x.toml")
+    with pytest.raises(ScenarioError, match=r"no duration"):
+        parse_scenario({"lake": {"lake_at": [1, 2]}}, source="x.toml")
+    with pytest.raises(ScenarioError, match=r"no initial patches"):
+        parse_scenario({"duration": "1 h", "lake": {"lake_at": [1, 2]}}, source="x.toml")
+    with pytest.raises(ScenarioError, match=r"\[lake\] needs one of file, lake_at, image"):
+        parse_scenario({"duration": "1 h", "lake": {}}, source="x.toml")
+    with pytest.raises(ScenarioError, match=r"duration = 'soon' is not a time"):
+        parse_scenario({"duration": "soon", "lake": {"lake_at": [1, 2]}}, source="x.toml")
+
+
+def test_missing_and_malformed_files(tmp_path):
+    with pytest.raises(ScenarioError, match=r"scenario file '.*nope.toml' not found"):
+        load_scenario(tmp_path / "nope.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("duration = \n")
+    with pytest.raises(ScenarioError, match=r"bad.toml: not valid TOML"):
+        load_scenario(bad)
+    with pytest.raises(ScenarioError, match=r"cannot read scenario file"):
+        load_scenario(tmp_path)
+
+
+def test_sizes_and_render_options():
+    assert parse_size("640x480") == (640, 480)
+    assert parse_size([320, 240]) == (320, 240)
+    with pytest.raises(ScenarioError):
+        parse_size("4x4")
+    opts = RenderSpec(size="320x240", bloom_color="#ff0000", camera="top").options()
+    assert opts.size == (320, 240)
+    assert opts.bloom_rgb == (1.0, 0.0, 0.0)
+    assert opts.camera == "top"
+    assert opts.bloom_opacity == 0.85  # RenderOptions' default where the scenario is silent

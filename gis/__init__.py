@@ -1,1 +1,26 @@
-"""gis package."""
+"""gis: lake outlines -> projected polygons -> the boundary grid; the image path; terrain.
+
+Data flows one way (gis -> solver -> app): this package imports neither solver nor app.
+Everything is in lon/lat WGS84 on the way in and in local metres (an azimuthal equidistant
+projection about the lake) on the way out; grids follow DESIGN.md (arrays (ny, nx), row 0
+south, ``solid`` True on land).
+"""
+
+from __future__ import annotations
+
+from ._errors import GISError
+from ._gshhg import lake_at
+from .outline import Outline, Polygon, read_outline
+from .projection import Projection, geodesic_area
+from .rasterize import rasterize
+
+__all__ = [
+    "GISError",
+    "Outline",
+    "Polygon",
+    "Projection",
+    "geodesic_area",
+    "lake_at",
+    "rasterize",
+    "read_outline",
+]

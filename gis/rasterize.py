@@ -1,0 +1,270 @@
+"""Outline -> boundary grid: the paper's majority rule on a supersampled raster."""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+from ._errors import GISError
+from ._scanline import Crossings
+from .outline import Outline
+from .projection import Projection
+
+__all__ = ["grid_limit", "plan_grid", "rasterize"]
+
+#: Bytes a grid cell costs downstream (the solver keeps about eight float64 fields).
+BYTES_PER_CELL = 64
+#: Supersampled pixels handled at once (bounds the rasterizer's own memory).
+_STRIP_PIXELS = 1 << 22
+
+
+def grid_limit() -> int:
+    """Return the most cells a grid may have here: physical memory / ``BYTES_PER_CELL``.
+
+    Returns
+    -------
+    int
+        The limit (``2**31 - 1`` at most). ``BLOOMFRONT_MAX_CELLS`` in the environment
+        overrides it.
+    """
+    env = os.environ.get("BLOOMFRONT_MAX_CELLS")
+    if env:
+        return int(float(env))
+    try:
+        memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        memory = 8 << 30
+    return min(2**31 - 1, memory // BYTES_PER_CELL)
+
+
+def check_grid_size(nx: int, ny: int, spacing: float, where: str) -> None:
+    """Raise when an (ny, nx) grid would not fit in memory.
+
+    Parameters
+    ----------
+    nx, ny : int
+        Grid size.
+    spacing : float
+        Cell size in metres (for the message).
+    where : str
+        The caller, for the message.
+
+    Raises
+    ------
+    GISError
+        When ``nx * ny`` exceeds :func:`grid_limit`.
+    """
+    limit = grid_limit()
+    if nx * ny > limit:
+        need = nx * ny * BYTES_PER_CELL / 2**30
+        longest = max(nx, ny)
+        ok = max(16, int(longest * math.sqrt(limit / (nx * ny))))
+        raise GISError(
+            f"{where}: a grid of {nx} x {ny} = {nx * ny:,} cells (spacing {spacing:g} m) "
+            f"would need about {need:.3g} GiB, more than this machine allows "
+            f"({limit:,} cells); use a coarser spacing (at least "
+            f"{spacing * longest / ok:.4g} m) or fewer cells (cells={ok} or less)"
+        )
+
+
+def plan_grid(
+    extent: tuple[float, float, float, float],
+    *,
+    cells: int | None = None,
+    spacing: float | None = None,
+    margin: int = 2,
+    where: str = "rasterize",
+) -> tuple[tuple[int, int], float, tuple[float, float]]:
+    """Size a square-celled grid around a projected extent.
+
+    Parameters
+    ----------
+    extent : tuple of float
+        ``(xmin, ymin, xmax, ymax)`` metres.
+    cells : int, optional
+        The number of cells along the longer side, margins included.
+    spacing : float, optional
+        The cell size in metres (give ``cells`` or ``spacing``, not both).
+    margin : int
+        Cells of land added on every side of the extent.
+    where : str
+        The caller, for messages.
+
+    Returns
+    -------
+    shape : tuple of int
+        ``(ny, nx)``.
+    spacing : float
+        Metres.
+    origin : tuple of float
+        ``(x0, y0)``: the centre of cell ``[0, 0]`` (south-west).
+
+    Raises
+    ------
+    GISError
+        On bad arguments or a grid too big for memory.
+    """
+    if (cells is None) == (spacing is None):
+        raise GISError(f"{where}: give exactly one of cells=N or spacing=S (metres)")
+    if not isinstance(margin, (int, np.integer)) or margin < 0:
+        raise GISError(f"{where}: margin={margin!r} must be a whole number of cells >= 0")
+    xmin, ymin, xmax, ymax = extent
+    width, height = xmax - xmin, ymax - ymin
+    if cells is not None:
+        if not isinstance(cells, (int, np.integer)) or cells <= 2 * margin:
+            raise GISError(
+                f"{where}: cells={cells!r} must be an integer above 2 * margin = {2 * margin}"
+            )
+        spacing = max(width, height) / (int(cells) - 2 * margin)
+    else:
+        spacing = float(spacing)
+        if not (math.isfinite(spacing) and spacing > 0):
+            raise GISError(f"{where}: spacing={spacing!r} must be a positive number of metres")
+    nx = max(1, math.ceil(width / spacing - 1e-9)) + 2 * margin
+    ny = max(1, math.ceil(height / spacing - 1e-9)) + 2 * margin
+    if cells is not None:  # the longer side has exactly `cells`
+        if width >= height:
+            nx = int(cells)
+        else:
+            ny = int(cells)
+    check_grid_size(nx, ny, spacing, where)
+    cx, cy = 0.5 * (xmin + xmax), 0.5 * (ymin + ymax)
+    x0 = float(cx - 0.5 * (nx - 1) * spacing)
+    y0 = float(cy - 0.5 * (ny - 1) * spacing)
+    return (int(ny), int(nx)), float(spacing), (x0, y0)
+
+
+def project_rings(outline: Outline, projection: Projection) -> list[np.ndarray]:
+    """Project all rings of an outline to metres.
+
+    Parameters
+    ----------
+    outline : Outline
+        The lake.
+    projection : Projection
+        The map projection.
+
+    Returns
+    -------
+    list of numpy.ndarray
+        Rings (n, 2) in metres, in ``outline.rings`` order.
+    """
+    rings = outline.rings
+    pts = np.concatenate(rings)
+    x, y = projection.forward(pts[:, 0], pts[:, 1])
+    xy = np.column_stack([x, y])
+    cuts = np.cumsum([len(r) for r in rings])[:-1]
+    return np.split(xy, cuts)
+
+
+def water_fraction(
+    rings_xy: list[np.ndarray],
+    shape: tuple[int, int],
+    spacing: float,
+    origin: tuple[float, float],
+    supersample: int = 4,
+) -> np.ndarray:
+    """Compute the fraction of each cell inside the (projected) rings, by supersampling.
+
+    Each cell is sampled at ``supersample**2`` evenly spaced points and the inside count
+    is averaged (the paper's patch average F, here of water).
+
+    Parameters
+    ----------
+    rings_xy : list of numpy.ndarray
+        Rings in metres (even-odd: holes are rings too).
+    shape : tuple of int
+        ``(ny, nx)``.
+    spacing : float
+        Cell size in metres.
+    origin : tuple of float
+        Centre of cell ``[0, 0]``.
+    supersample : int
+        Samples per cell along each axis.
+
+    Returns
+    -------
+    numpy.ndarray
+        float64 (ny, nx) in [0, 1]; row 0 is south.
+    """
+    ny, nx = shape
+    s = int(supersample)
+    step = spacing / s
+    # sub-pixel centres at integers: u = (x - (x0 - spacing/2)) / step - 0.5
+    left, bottom = origin[0] - 0.5 * spacing, origin[1] - 0.5 * spacing
+    rings_px = [
+        np.column_stack([(r[:, 0] - left) / step - 0.5, (r[:, 1] - bottom) / step - 0.5])
+        for r in rings_xy
+    ]
+    crossings = Crossings(rings_px, ny * s)
+    out = np.empty(shape, dtype=np.float64)
+    rows_per_strip = max(1, _STRIP_PIXELS // (nx * s * s))
+    for j0 in range(0, ny, rows_per_strip):
+        j1 = min(ny, j0 + rows_per_strip)
+        fine = crossings.fill(j0 * s, j1 * s, nx * s)
+        counts = fine.reshape(j1 - j0, s, nx, s).sum(axis=(1, 3), dtype=np.int32)
+        out[j0:j1] = counts / (s * s)
+    return out
+
+
+def rasterize(
+    outline: Outline,
+    projection: Projection | None = None,
+    *,
+    cells: int | None = None,
+    spacing: float | None = None,
+    margin: int = 2,
+    supersample: int = 4,
+) -> tuple[np.ndarray, float, tuple[float, float]]:
+    """Rasterize a lake outline to the boundary grid (``solid`` True on land and islands).
+
+    The grid has square cells; point ``(i, j)`` of the grid is the centre of cell
+    ``[j, i]`` at ``x = origin[0] + i * spacing``, ``y = origin[1] + j * spacing`` (row 0
+    south, y north). A cell is water when at least half of it is water: each cell is
+    sampled at ``supersample**2`` points, the water fraction averaged, and the cell is
+    solid where the land fraction F is above 0.5 (the paper's equations 2-3, with a tie
+    going to water as DESIGN.md states).
+
+    Parameters
+    ----------
+    outline : Outline
+        The lake in lon/lat.
+    projection : Projection, optional
+        Default :meth:`Projection.for_outline`.
+    cells : int, optional
+        Cells along the longer side of the grid (margins included).
+    spacing : float, optional
+        Cell size in metres; give ``cells`` or ``spacing``.
+    margin : int
+        Cells of land added around the lake's bounding box on every side (default 2).
+    supersample : int
+        Samples per cell along each axis (default 4, i.e. 16 per cell).
+
+    Returns
+    -------
+    solid : numpy.ndarray
+        bool (ny, nx), True on land.
+    spacing : float
+        Cell size in metres.
+    origin : tuple of float
+        ``(x0, y0)`` metres in ``projection``: the centre of cell ``[0, 0]``.
+
+    Raises
+    ------
+    GISError
+        On bad arguments, or a grid that would not fit in memory.
+    """
+    if projection is None:
+        projection = Projection.for_outline(outline)
+    if not isinstance(supersample, (int, np.integer)) or not 1 <= supersample <= 64:
+        raise GISError(f"rasterize: supersample={supersample!r} must be an integer 1..64")
+    rings_xy = project_rings(outline, projection)
+    points = np.concatenate(rings_xy)
+    extent = (*points.min(axis=0).tolist(), *points.max(axis=0).tolist())
+    shape, spacing, origin = plan_grid(
+        extent, cells=cells, spacing=spacing, margin=margin, where="rasterize"
+    )
+    fraction = water_fraction(rings_xy, shape, spacing, origin, supersample)
+    return fraction < 0.5, spacing, origin

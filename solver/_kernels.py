@@ -1,0 +1,281 @@
+"""Numba kernels of one step, each run over a list of tiles (the narrow band).
+
+A tile is a ``TILE x TILE`` block of grid points; ``tiles`` is an int array (n, 2) of tile
+rows and columns. Grid indices are [j, i] with i along x. ``layer`` classifies points: 0 water,
+1 a solid point with a water 4-neighbour (the paper's L/B/R/T boundary cells, equation 8),
+2 and more solid points further in (the interior, equation 7).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "TILE",
+    "extrapolate_into_solid",
+    "velocity",
+    "advect",
+    "copy_tiles",
+    "clamp_band",
+    "clamp_solid",
+    "active_tiles",
+]
+
+TILE = 16
+
+
+@njit(cache=True)
+def _bounds(tiles, t, ny, nx):
+    j0 = tiles[t, 0] * TILE
+    i0 = tiles[t, 1] * TILE
+    return j0, min(j0 + TILE, ny), i0, min(i0 + TILE, nx)
+
+
+@njit(cache=True)
+def extrapolate_into_solid(phi, layer, tiles, nlayers):
+    """Extend phi into the first ``nlayers`` solid layers by averaging the layer before."""
+    ny, nx = phi.shape
+    for k in range(1, nlayers + 1):
+        for t in range(tiles.shape[0]):
+            j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+            for j in range(j0, j1):
+                for i in range(i0, i1):
+                    if layer[j, i] != k:
+                        continue
+                    s = 0.0
+                    n = 0
+                    if i > 0 and layer[j, i - 1] < k:
+                        s += phi[j, i - 1]
+                        n += 1
+                    if i < nx - 1 and layer[j, i + 1] < k:
+                        s += phi[j, i + 1]
+                        n += 1
+                    if j > 0 and layer[j - 1, i] < k:
+                        s += phi[j - 1, i]
+                        n += 1
+                    if j < ny - 1 and layer[j + 1, i] < k:
+                        s += phi[j + 1, i]
+                        n += 1
+                    if n > 0:
+                        phi[j, i] = s / n
+
+
+@njit(cache=True)
+def _drift_at(dux, duy, uniform, j, i):
+    if uniform:
+        return dux[0, 0], duy[0, 0]
+    return dux[j, i], duy[j, i]
+
+
+@njit(cache=True)
+def velocity(phi, layer, tiles, dx, dy, growth, g_uniform, dux, duy, d_uniform, ux, uy):
+    """Velocity u = growth * grad(phi)/|grad(phi)| + drift (equation 4), with solid walls.
+
+    Interior solid points get the solid's velocity (zero); boundary solid points get the
+    normal component mirrored from their water neighbour, so that it vanishes on the wall
+    between them, and keep the tangential one (slip, equations 6-8).
+    """
+    ny, nx = phi.shape
+    for t in range(tiles.shape[0]):
+        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        for j in range(j0, j1):
+            jm = max(j - 1, 0)
+            jp = min(j + 1, ny - 1)
+            for i in range(i0, i1):
+                if layer[j, i] >= 2:
+                    ux[j, i] = 0.0
+                    uy[j, i] = 0.0
+                    continue
+                im = max(i - 1, 0)
+                ip = min(i + 1, nx - 1)
+                gx = (phi[j, ip] - phi[j, im]) / ((ip - im) * dx) if ip > im else 0.0
+                gy = (phi[jp, i] - phi[jm, i]) / ((jp - jm) * dy) if jp > jm else 0.0
+                norm = np.sqrt(gx * gx + gy * gy)
+                g = growth[0, 0] if g_uniform else growth[j, i]
+                vx, vy = _drift_at(dux, duy, d_uniform, j, i)
+                if norm > 1e-6:
+                    vx += g * gx / norm
+                    vy += g * gy / norm
+                ux[j, i] = vx
+                uy[j, i] = vy
+    for t in range(tiles.shape[0]):
+        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        for j in range(j0, j1):
+            for i in range(i0, i1):
+                if layer[j, i] != 1:
+                    continue
+                wl = i > 0 and layer[j, i - 1] == 0
+                wr = i < nx - 1 and layer[j, i + 1] == 0
+                wb = j > 0 and layer[j - 1, i] == 0
+                wt = j < ny - 1 and layer[j + 1, i] == 0
+                if wl and wr:
+                    ux[j, i] = 0.0
+                elif wl:
+                    ux[j, i] = -ux[j, i - 1]
+                elif wr:
+                    ux[j, i] = -ux[j, i + 1]
+                if wb and wt:
+                    uy[j, i] = 0.0
+                elif wb:
+                    uy[j, i] = -uy[j - 1, i]
+                elif wt:
+                    uy[j, i] = -uy[j + 1, i]
+
+
+@njit(cache=True)
+def _bilinear(a, x, y):
+    ny, nx = a.shape
+    x = min(max(x, 0.0), nx - 1.0)
+    y = min(max(y, 0.0), ny - 1.0)
+    i = min(int(x), nx - 2) if nx > 1 else 0
+    j = min(int(y), ny - 2) if ny > 1 else 0
+    fx = x - i
+    fy = y - j
+    i1 = min(i + 1, nx - 1)
+    j1 = min(j + 1, ny - 1)
+    return (1.0 - fy) * ((1.0 - fx) * a[j, i] + fx * a[j, i1]) + fy * (
+        (1.0 - fx) * a[j1, i] + fx * a[j1, i1]
+    )
+
+
+@njit(cache=True)
+def _cr_weights(f):
+    f2 = f * f
+    f3 = f2 * f
+    return (
+        0.5 * (-f3 + 2.0 * f2 - f),
+        0.5 * (3.0 * f3 - 5.0 * f2 + 2.0),
+        0.5 * (-3.0 * f3 + 4.0 * f2 + f),
+        0.5 * (f3 - f2),
+    )
+
+
+@njit(cache=True)
+def _cubic(a, x, y):
+    """Catmull-Rom bicubic interpolation (third order), indices clamped at the edges."""
+    ny, nx = a.shape
+    x = min(max(x, 0.0), nx - 1.0)
+    y = min(max(y, 0.0), ny - 1.0)
+    i = min(int(x), nx - 2) if nx > 1 else 0
+    j = min(int(y), ny - 2) if ny > 1 else 0
+    wx0, wx1, wx2, wx3 = _cr_weights(x - i)
+    wy0, wy1, wy2, wy3 = _cr_weights(y - j)
+    ia = max(i - 1, 0)
+    ib = min(i + 1, nx - 1)
+    ic = min(i + 2, nx - 1)
+    out = 0.0
+    for k in range(4):
+        jj = min(max(j - 1 + k, 0), ny - 1)
+        row = wx0 * a[jj, ia] + wx1 * a[jj, i] + wx2 * a[jj, ib] + wx3 * a[jj, ic]
+        w = wy0 if k == 0 else (wy1 if k == 1 else (wy2 if k == 2 else wy3))
+        out += w * row
+    return out
+
+
+@njit(cache=True)
+def advect(phi, out, ux, uy, layer, tiles, dx, dy, dt, cubic, growth, g_uniform,
+           dux, duy, d_uniform, width):
+    """Semi-Lagrangian step (equation 5) with a midpoint (RK2) backtrace.
+
+    ``out[x] = phi(x0)``, ``x0 = x - dt * u(x - dt/2 * u(x))``, interpolated with Catmull-Rom
+    bicubic (``cubic``) or bilinear, clamped to +/- ``width``. A water point next to land
+    that the drift pushes onshore holds its patch: material cannot leave through the shore,
+    so there the value may only fall, except for the growth (or die-off) term.
+    """
+    ny, nx = phi.shape
+    for t in range(tiles.shape[0]):
+        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        for j in range(j0, j1):
+            for i in range(i0, i1):
+                hx = 0.5 * dt * ux[j, i] / dx
+                hy = 0.5 * dt * uy[j, i] / dy
+                mx = _bilinear(ux, i - hx, j - hy)
+                my = _bilinear(uy, i - hx, j - hy)
+                x0 = i - dt * mx / dx
+                y0 = j - dt * my / dy
+                if cubic:
+                    v = _cubic(phi, x0, y0)
+                else:
+                    v = _bilinear(phi, x0, y0)
+                if layer[j, i] == 0:
+                    vx, vy = _drift_at(dux, duy, d_uniform, j, i)
+                    held = (
+                        (i < nx - 1 and layer[j, i + 1] != 0 and vx > 0.0)
+                        or (i > 0 and layer[j, i - 1] != 0 and vx < 0.0)
+                        or (j < ny - 1 and layer[j + 1, i] != 0 and vy > 0.0)
+                        or (j > 0 and layer[j - 1, i] != 0 and vy < 0.0)
+                    )
+                    if held:
+                        g = growth[0, 0] if g_uniform else growth[j, i]
+                        v = min(v, phi[j, i] - g * dt)
+                out[j, i] = min(max(v, -width), width)
+
+
+@njit(cache=True)
+def copy_tiles(src, dst, tiles):
+    """Copy ``src`` into ``dst`` on the tiles."""
+    ny, nx = src.shape
+    for t in range(tiles.shape[0]):
+        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        for j in range(j0, j1):
+            for i in range(i0, i1):
+                dst[j, i] = src[j, i]
+
+
+@njit(cache=True)
+def clamp_band(phi, tiles, width):
+    """Clamp phi to +/- ``width`` on the tiles."""
+    ny, nx = phi.shape
+    for t in range(tiles.shape[0]):
+        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        for j in range(j0, j1):
+            for i in range(i0, i1):
+                phi[j, i] = min(max(phi[j, i], -width), width)
+
+
+@njit(cache=True)
+def clamp_solid(phi, layer, tiles, eps, width):
+    """Make phi > 0 on every solid point of the tiles: land is never covered.
+
+    A boundary solid point takes at least the mirror of its most covered water neighbour,
+    so that a patch against the shore ends half-way between the last water point and the
+    first land point, where the shore is.
+    """
+    ny, nx = phi.shape
+    for t in range(tiles.shape[0]):
+        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        for j in range(j0, j1):
+            for i in range(i0, i1):
+                k = layer[j, i]
+                if k == 0:
+                    continue
+                v = max(phi[j, i], eps)
+                if k == 1:
+                    if i > 0 and layer[j, i - 1] == 0:
+                        v = max(v, -phi[j, i - 1])
+                    if i < nx - 1 and layer[j, i + 1] == 0:
+                        v = max(v, -phi[j, i + 1])
+                    if j > 0 and layer[j - 1, i] == 0:
+                        v = max(v, -phi[j - 1, i])
+                    if j < ny - 1 and layer[j + 1, i] == 0:
+                        v = max(v, -phi[j + 1, i])
+                phi[j, i] = min(v, width)
+
+
+@njit(cache=True)
+def active_tiles(phi, tiles, width, flags):
+    """Set ``flags[tile]`` to 1 where some |phi| < ``width`` on it, else 0."""
+    ny, nx = phi.shape
+    lim = width * (1.0 - 1e-6)
+    for t in range(tiles.shape[0]):
+        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        f = 0
+        for j in range(j0, j1):
+            for i in range(i0, i1):
+                if abs(phi[j, i]) < lim:
+                    f = 1
+                    break
+            if f:
+                break
+        flags[tiles[t, 0], tiles[t, 1]] = f

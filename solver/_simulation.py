@@ -1,0 +1,284 @@
+"""The level-set simulation: growth along the normal, drift, solid walls, narrow band."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Literal
+
+import numpy as np
+import pyvista as pv
+
+from . import _band, _kernels
+from ._checks import check_field, float_dtype
+from ._domain import Domain
+from ._errors import SolverError
+from ._reinit import covered_area, reinit_tiles
+
+__all__ = ["Simulation", "Scheme"]
+
+Scheme = Literal["cubic", "bilinear"]
+SCHEMES = ("cubic", "bilinear")
+
+#: Half-width of the narrow band in cells: the cubic stencil (2), the normal (1) and a step.
+BAND_CELLS = 5
+#: Solid layers into which phi is extrapolated before each step (the stencils' reach).
+SOLID_LAYERS = 4
+
+Drift = tuple[float, float] | tuple[np.ndarray, np.ndarray] | Callable[[float], tuple]
+
+
+class Simulation:
+    """A patch level set on a :class:`Domain`, moved by equation 4 of the paper.
+
+    ``u = growth * n + drift`` with ``n = grad(phi) / |grad(phi)|``, transported
+    semi-Lagrangian (equation 5) with a midpoint (second-order) backtrace, solid walls as in
+    equations 6-8, periodic reinitialisation that keeps the front's sub-cell position, and
+    a narrow band of tiles around the front so that a step costs what the front costs.
+
+    Parameters
+    ----------
+    domain : Domain
+        The grid; its ``grid["phi"]`` becomes this simulation's state (the same memory as
+        :attr:`phi`, updated in place at every step).
+    phi0 : ndarray, shape (ny, nx)
+        Initial level set, negative inside the patches (for example from
+        :func:`seeds_to_phi`); float32 is kept as float32, anything else becomes float64.
+        It is reinitialised to a signed distance and made positive on land.
+    growth : float or ndarray (ny, nx), optional
+        Normal speed of the front in m/s; negative for die-off.
+    drift : pair, pair of arrays (ny, nx), or callable, optional
+        Advection velocity ``(ux, uy)`` in m/s, or ``drift(t) -> (ux, uy)`` (either form)
+        for forcing that changes in time; it is sampled at the middle of each step.
+    cfl : float, optional
+        Courant number: a step moves the front at most ``cfl`` cells. In (0, 4].
+    reinit_every : int, optional
+        Steps between reinitialisations (0: never).
+    scheme : {"cubic", "bilinear"}, optional
+        Interpolation of the backtrace: Catmull-Rom bicubic (default) or the paper's
+        bilinear, kept for comparison.
+
+    Raises
+    ------
+    SolverError
+        On bad input: the message names the argument and the value.
+    """
+
+    def __init__(
+        self,
+        domain: Domain,
+        phi0: np.ndarray,
+        growth: float | np.ndarray = 0.0,
+        drift: Drift = (0.0, 0.0),
+        cfl: float = 0.9,
+        reinit_every: int = 4,
+        scheme: Scheme = "cubic",
+    ) -> None:
+        if not isinstance(domain, Domain):
+            raise SolverError(f"domain must be a solver.Domain, got {type(domain).__name__}")
+        self.domain = domain
+        shape = domain.shape
+        arr = np.asarray(phi0)
+        if arr.shape != shape:
+            raise SolverError(
+                f"phi0 must have the domain's shape {shape} (ny, nx), got shape {arr.shape}"
+            )
+        if arr.dtype.kind not in "biuf" or np.isnan(arr).any():
+            raise SolverError("phi0 must be a real array without NaN")
+        self.dtype = float_dtype(arr)
+        if not (isinstance(cfl, int | float) and np.isfinite(cfl) and 0.0 < cfl <= 4.0):
+            raise SolverError(f"cfl must be in (0, 4], got {cfl!r}")
+        self.cfl = float(cfl)
+        if isinstance(reinit_every, bool) or not isinstance(reinit_every, int | np.integer):
+            raise SolverError(f"reinit_every must be an int >= 0, got {reinit_every!r}")
+        if reinit_every < 0:
+            raise SolverError(f"reinit_every must be an int >= 0, got {reinit_every!r}")
+        self.reinit_every = int(reinit_every)
+        if scheme not in SCHEMES:
+            raise SolverError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
+        self.scheme = scheme
+        self._growth, self._g_uniform = check_field(growth, "growth", shape, self.dtype)
+        self._gmax = float(np.abs(self._growth).max())
+        self._drift_fn: Callable[[float], tuple] | None = None
+        if callable(drift):
+            self._drift_fn = drift
+            self._drift = None
+        else:
+            self._drift = self._check_drift(drift, "drift")
+
+        dx, dy = domain.spacing
+        self._h = min(dx, dy)
+        self.width = BAND_CELLS * self._h
+        self._rings = 1 + int(np.ceil((BAND_CELLS + self.cfl + 2) / _kernels.TILE))
+
+        # State: phi lives in the grid's point data (x fastest), viewed as (ny, nx).
+        grid = domain.grid
+        grid.point_data["phi"] = np.empty(shape[0] * shape[1], dtype=self.dtype)
+        self._vtk_phi = grid.GetPointData().GetArray("phi")
+        self.phi = np.asarray(grid.point_data["phi"]).reshape(shape)
+        self._work = np.zeros(shape, dtype=self.dtype)
+        self._ux = np.zeros(shape, dtype=self.dtype)
+        self._uy = np.zeros(shape, dtype=self.dtype)
+        self._layer = domain.layer
+
+        init = np.clip(arr.astype(self.dtype), -self.width, self.width)
+        self.phi[...] = init
+        tiles = _band.all_tiles(shape)
+        self._flags = np.ones(_band.tile_shape(shape), dtype=np.uint8)
+        reinit_tiles(self.phi, self._work, tiles, self._flags, dx, dy, self.width)
+        _kernels.clamp_solid(self.phi, self._layer, tiles, self._eps, self.width)
+        _kernels.active_tiles(self.phi, tiles, self.width, self._flags)
+        self.time = 0.0
+        self.steps = 0
+        self._vtk_phi.Modified()
+
+    @property
+    def _eps(self) -> float:
+        return 1e-3 * self._h
+
+    def _check_drift(self, value: object, name: str) -> tuple[np.ndarray, np.ndarray, bool]:
+        shape = self.domain.shape
+        if isinstance(value, np.ndarray) and value.ndim == 3 and value.shape[0] == 2:
+            parts = (value[0], value[1])
+        else:
+            try:
+                parts = tuple(value)  # type: ignore[arg-type]
+            except TypeError:
+                raise SolverError(
+                    f"{name} must be a pair (ux, uy) of floats or of arrays {shape}, got "
+                    f"{value!r}"
+                ) from None
+        if len(parts) != 2:
+            raise SolverError(
+                f"{name} must be a pair (ux, uy) of floats or of arrays {shape}, got "
+                f"{len(parts)} items"
+            )
+        ux, ux_uniform = check_field(parts[0], f"{name} ux", shape, self.dtype)
+        uy, uy_uniform = check_field(parts[1], f"{name} uy", shape, self.dtype)
+        if ux_uniform != uy_uniform:
+            ux = np.broadcast_to(ux, shape).copy() if ux_uniform else ux
+            uy = np.broadcast_to(uy, shape).copy() if uy_uniform else uy
+        return ux, uy, ux_uniform and uy_uniform
+
+    def _drift_at(self, t: float) -> tuple[np.ndarray, np.ndarray, bool]:
+        if self._drift_fn is None:
+            assert self._drift is not None
+            return self._drift
+        return self._check_drift(self._drift_fn(t), f"drift({t:g})")
+
+    @staticmethod
+    def _max_speed(drift: tuple[np.ndarray, np.ndarray, bool]) -> float:
+        ux, uy, uniform = drift
+        if uniform:
+            return float(np.hypot(ux[0, 0], uy[0, 0]))
+        return float(np.sqrt((ux.astype(float) ** 2 + uy.astype(float) ** 2).max()))
+
+    def stable_dt(self) -> float:
+        """Return the CFL-limited step at the current time (inf when nothing moves)."""
+        speed = self._gmax + self._max_speed(self._drift_at(self.time))
+        if speed <= 0.0:
+            return np.inf
+        return self.cfl * self._h / speed
+
+    def step(self, dt: float | None = None) -> float:
+        """Advance one step and return the dt taken.
+
+        Parameters
+        ----------
+        dt : float, optional
+            Step in seconds (> 0); by default the CFL-limited step, or one hour when
+            nothing moves.
+
+        Returns
+        -------
+        float
+            The step taken, in seconds.
+        """
+        if dt is None:
+            dt = self.stable_dt()
+            if not np.isfinite(dt):
+                dt = 3600.0
+        elif not (np.isfinite(dt) and dt > 0):
+            raise SolverError(f"dt must be a finite number of seconds > 0, got {dt!r}")
+        dt = float(dt)
+        self._step(dt)
+        return dt
+
+    def _step(self, dt: float) -> None:
+        dx, dy = self.domain.spacing
+        dux, duy, d_uniform = self._drift_at(self.time + 0.5 * dt)
+        proc = _band.dilate(self._flags, self._rings)
+        tiles = _band.tile_list(proc)
+        if tiles.shape[0]:
+            phi, work, layer = self.phi, self._work, self._layer
+            _kernels.extrapolate_into_solid(phi, layer, tiles, SOLID_LAYERS)
+            _kernels.velocity(phi, layer, tiles, dx, dy, self._growth, self._g_uniform,
+                              dux, duy, d_uniform, self._ux, self._uy)
+            _kernels.advect(phi, work, self._ux, self._uy, layer, tiles, dx, dy, dt,
+                            self.scheme == "cubic", self._growth, self._g_uniform,
+                            dux, duy, d_uniform, self.width)
+            _kernels.copy_tiles(work, phi, tiles)
+            if self.reinit_every and (self.steps + 1) % self.reinit_every == 0:
+                mask = proc.astype(np.uint8)
+                reinit_tiles(phi, work, tiles, mask, dx, dy, self.width)
+            _kernels.clamp_solid(phi, layer, tiles, self._eps, self.width)
+            _kernels.active_tiles(phi, tiles, self.width, self._flags)
+            self._vtk_phi.Modified()
+        self.time += dt
+        self.steps += 1
+
+    def advance(
+        self, duration: float, on_step: Callable[[Simulation], object] | None = None
+    ) -> int:
+        """Advance by ``duration`` seconds in CFL-limited steps, ending exactly there.
+
+        Parameters
+        ----------
+        duration : float
+            Seconds to simulate, >= 0.
+        on_step : callable, optional
+            Called as ``on_step(sim)`` after each step (progress bars, viewers, exporters).
+
+        Returns
+        -------
+        int
+            The number of steps taken.
+        """
+        if not (isinstance(duration, int | float | np.floating | np.integer)
+                and np.isfinite(duration) and duration >= 0):
+            raise SolverError(f"duration must be a finite number of seconds >= 0, got "
+                              f"{duration!r}")
+        end = self.time + float(duration)
+        n = 0
+        while end - self.time > 1e-9 * max(1.0, abs(end)):
+            dt = min(self.stable_dt(), end - self.time)
+            self._step(dt)
+            n += 1
+            if end - self.time <= 1e-9 * max(1.0, abs(end)):
+                self.time = end
+            if on_step is not None:
+                on_step(self)
+        self.time = end
+        return n
+
+    def covered_area(self) -> float:
+        """Return the area of phi <= 0 in m^2, with sub-cell accuracy.
+
+        Each grid cell is clipped by the marching-squares interface of its four corner
+        values (linear crossings on its edges), as :meth:`front` draws it.
+        """
+        dx, dy = self.domain.spacing
+        return float(covered_area(self.phi, dx, dy))
+
+    def front(self) -> pv.PolyData:
+        """Return the phi = 0 isoline: lines in metres at z = 0."""
+        return self.domain.grid.contour([0.0], scalars="phi", method="contour")
+
+    def velocity(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return copies of the last step's velocity (ux, uy) in m/s (valid near the front)."""
+        return self._ux.copy(), self._uy.copy()
+
+    def __repr__(self) -> str:
+        return (
+            f"Simulation(t={self.time:g} s, steps={self.steps}, scheme={self.scheme!r}, "
+            f"covered {self.covered_area():.6g} m^2)"
+        )

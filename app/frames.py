@@ -1,0 +1,207 @@
+"""Off-screen export: numbered PNG frames and an MP4 or GIF movie of a :class:`~app.scene.Scene`.
+
+Every file is written under a temporary name in its folder and renamed when complete, so
+an interrupted export leaves no half-written frame, and a failed one no movie. The same
+input gives the same frames: the scene's theme and window size are fixed and nothing
+depends on the clock.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import imageio.v3 as iio
+import imageio_ffmpeg
+import numpy as np
+
+from app.errors import AppError
+
+if TYPE_CHECKING:
+    from app.scene import Scene
+
+__all__ = ["MOVIE_SUFFIXES", "FrameWriter"]
+
+MOVIE_SUFFIXES = (".mp4", ".gif")
+
+
+def _partial(target: Path) -> Path:
+    """Return a hidden temporary name next to ``target`` with its suffix (formats follow it)."""
+    return target.with_name(f".{target.stem}.{os.getpid()}.partial{target.suffix}")
+
+
+def _even(frame: np.ndarray) -> np.ndarray:
+    """Pad ``frame`` to even width and height (H.264 in yuv420p needs both even)."""
+    pad_h, pad_w = frame.shape[0] % 2, frame.shape[1] % 2
+    if pad_h or pad_w:
+        frame = np.pad(frame, ((0, pad_h), (0, pad_w), (0, 0)), mode="edge")
+    return frame
+
+
+class _Movie:
+    """An MP4 (H.264 through imageio-ffmpeg) or GIF (through imageio) written frame by frame."""
+
+    def __init__(self, target: Path, fps: float) -> None:
+        self.target = target
+        self.suffix = target.suffix.lower()
+        self.tmp = _partial(target)
+        self.fps = float(fps)
+        self.frames = 0
+        self._writer = None
+
+    def append(self, frame: np.ndarray) -> None:
+        if self.suffix == ".mp4":
+            frame = _even(frame)
+            if self._writer is None:
+                height, width = frame.shape[:2]
+                self._writer = imageio_ffmpeg.write_frames(
+                    str(self.tmp),
+                    (width, height),
+                    fps=self.fps,
+                    codec="libx264",
+                    pix_fmt_out="yuv420p",
+                    macro_block_size=1,
+                    ffmpeg_log_level="error",
+                    output_params=["-threads", "1", "-map_metadata", "-1"],
+                )
+                self._writer.send(None)
+            self._writer.send(np.ascontiguousarray(frame))
+        else:
+            if self._writer is None:
+                self._writer = iio.imopen(self.tmp, "w", plugin="pillow", extension=".gif")
+            # quantized now, one byte a pixel, so a long GIF does not hold RGB frames
+            self._writer.write(frame, bits=8, duration=1000.0 / self.fps, loop=0)
+        self.frames += 1
+
+    def _close_writer(self) -> None:
+        writer, self._writer = self._writer, None
+        if writer is not None:
+            writer.close()
+
+    def close(self) -> None:
+        try:
+            self._close_writer()
+            if self.frames:
+                os.replace(self.tmp, self.target)
+        finally:
+            self.tmp.unlink(missing_ok=True)
+
+    def abort(self) -> None:
+        try:
+            self._close_writer()
+        except Exception:  # noqa: BLE001 - the movie is discarded anyway
+            pass
+        finally:
+            self.tmp.unlink(missing_ok=True)
+
+
+class FrameWriter:
+    """Render a scene to numbered PNG frames and, optionally, a movie.
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene to render; each :meth:`write` updates it from its simulation first.
+    frames_dir : str or pathlib.Path
+        Folder for ``frame_0000.png``, ``frame_0001.png``, ...; created if missing.
+    movie : str or pathlib.Path, optional
+        Movie file, ``.mp4`` (H.264) or ``.gif``, chosen by the suffix; written on
+        :meth:`close`, removed if the export fails.
+    fps : float, optional
+        Frames per second of the movie.
+
+    Examples
+    --------
+    >>> with FrameWriter(scene, "out/frames", movie="out/bloom.mp4") as frames:  # doctest: +SKIP
+    ...     for k, t in enumerate(case.output_times):
+    ...         case.simulation.advance(t - case.simulation.time)
+    ...         frames.write(k)
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        frames_dir: str | Path,
+        movie: str | Path | None = None,
+        fps: float = 10,
+    ) -> None:
+        if not fps > 0:
+            raise ValueError(f"fps must be > 0, not {fps!r}")
+        self.scene = scene
+        self.frames_dir = Path(frames_dir)
+        self.movie_path = None if movie is None else Path(movie)
+        if self.movie_path is not None and self.movie_path.suffix.lower() not in MOVIE_SUFFIXES:
+            raise AppError(
+                f"movie {str(self.movie_path)!r}: unknown format "
+                f"{self.movie_path.suffix or '(no suffix)'!r}; use a .mp4 or .gif file name"
+            )
+        for folder in (self.frames_dir,) + (
+            () if self.movie_path is None else (self.movie_path.parent,)
+        ):
+            try:
+                folder.mkdir(parents=True, exist_ok=True)
+            except OSError as err:
+                raise AppError(
+                    f"cannot create the output folder {str(folder)!r}: "
+                    f"{err.strerror or err}; choose a folder you can write to"
+                ) from err
+        self._movie = None if self.movie_path is None else _Movie(self.movie_path, fps)
+        self.paths: list[Path] = []
+
+    def frame_path(self, index: int) -> Path:
+        """Return the PNG path of frame ``index``."""
+        return self.frames_dir / f"frame_{int(index):04d}.png"
+
+    def write(self, index: int) -> np.ndarray:
+        """Render the scene's current state, save it as frame ``index`` and add it to the movie.
+
+        Parameters
+        ----------
+        index : int
+            Frame number, used in the file name ``frame_{index:04d}.png``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The frame, uint8 (height, width, 3).
+        """
+        self.scene.update()
+        frame = self.scene.screenshot()
+        target = self.frame_path(index)
+        tmp = _partial(target)
+        try:
+            iio.imwrite(tmp, frame, extension=".png")
+            os.replace(tmp, target)
+        except OSError as err:
+            raise AppError(
+                f"cannot write frame {str(target)!r}: {err.strerror or err}; "
+                "choose a folder you can write to"
+            ) from err
+        finally:
+            tmp.unlink(missing_ok=True)
+        self.paths.append(target)
+        if self._movie is not None:
+            self._movie.append(frame)
+        return frame
+
+    def close(self) -> None:
+        """Finish the movie: rename its temporary file into place (nothing if no frame)."""
+        movie, self._movie = self._movie, None
+        if movie is not None:
+            movie.close()
+
+    def abort(self) -> None:
+        """Stop without a movie: the temporary movie file is removed, frames are kept."""
+        movie, self._movie = self._movie, None
+        if movie is not None:
+            movie.abort()
+
+    def __enter__(self) -> FrameWriter:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, *exc: object) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()

@@ -1,0 +1,366 @@
+"""The 3D scene: terrain, water, the bloom as a texture with alpha, its front and a caption.
+
+The bloom is drawn the way the paper renders it (section V-C): the level set is turned into
+an image with an alpha channel, transparent where phi > 0 and an algae texture where
+phi <= 0, and that image is the 2D texture of a plane laid just above the water. Every actor
+is added once; :meth:`Scene.update` rewrites the texture's pixels, the front's points and
+the caption in place.
+"""
+
+from __future__ import annotations
+
+import inspect
+from datetime import timedelta
+from typing import TYPE_CHECKING, Literal
+
+import numpy as np
+import pyvista as pv
+
+from app._texture import BloomImage
+
+if TYPE_CHECKING:
+    from app.case import Case
+
+__all__ = ["CameraPreset", "Scene", "caption"]
+
+CameraPreset = Literal["oblique", "top"]
+
+WATER_RGB = (0.13, 0.33, 0.52)
+LAND_RGB = (0.70, 0.64, 0.47)
+BACKGROUND_RGB = (0.80, 0.86, 0.92)
+SKY_RGB = (0.45, 0.62, 0.85)
+TEXT_RGB = (0.08, 0.08, 0.10)
+# Height colour stops (fraction of the highest point -> colour): sand, ochre, brown, snow.
+_LAND_STOPS = (
+    (0.0, (0.70, 0.66, 0.48)),
+    (0.25, (0.64, 0.56, 0.38)),
+    (0.6, (0.50, 0.40, 0.30)),
+    (0.9, (0.62, 0.58, 0.54)),
+    (1.0, (0.92, 0.92, 0.90)),
+)
+
+
+def _theme() -> pv.themes.Theme:
+    """Make a fixed theme, so that frames do not depend on the user's global settings."""
+    theme = pv.themes.Theme()
+    theme.background = BACKGROUND_RGB
+    theme.font.family = "arial"
+    theme.font.color = TEXT_RGB
+    theme.allow_empty_mesh = True
+    theme.show_edges = False
+    theme.smooth_shading = False
+    theme.anti_aliasing = None
+    theme.multi_samples = 0
+    theme.lighting = True
+    return theme
+
+
+def land_colors(height: np.ndarray) -> np.ndarray:
+    """Colour terrain by height with a land colour map (no greens, so the bloom stands out).
+
+    Parameters
+    ----------
+    height : numpy.ndarray
+        Heights in metres above the water.
+
+    Returns
+    -------
+    numpy.ndarray
+        uint8 RGB array (n, 3).
+    """
+    height = np.asarray(height, dtype=float)
+    top = float(height.max()) if height.size else 0.0
+    frac = np.clip(height / top, 0.0, 1.0) if top > 0 else np.zeros_like(height)
+    stops = np.array([s for s, _ in _LAND_STOPS])
+    colours = np.array([c for _, c in _LAND_STOPS])
+    rgb = np.stack([np.interp(frac, stops, colours[:, k]) for k in range(3)], axis=-1)
+    return np.round(rgb * 255.0).astype(np.uint8)
+
+
+def caption(case: Case, time: float, area_m2: float) -> str:
+    """Write the caption: case name, simulated date and time, covered area.
+
+    Parameters
+    ----------
+    case : Case
+        The case (for its name, start time and lake area).
+    time : float
+        Simulated seconds since the start.
+    area_m2 : float
+        Covered area in m^2.
+
+    Returns
+    -------
+    str
+        Three lines of text.
+    """
+    when = case.start + timedelta(seconds=float(time))
+    percent = 100.0 * area_m2 / case.lake_area_m2 if case.lake_area_m2 > 0 else 0.0
+    return (
+        f"{case.name}\n{when:%Y-%m-%d %H:%M}\n"
+        f"bloom {area_m2 / 1e6:,.2f} km\u00b2 ({percent:.1f} % of the lake)"
+    )
+
+
+def _surface(mesh: pv.DataSet) -> pv.PolyData:
+    """Return the outer surface of ``mesh`` as PolyData (a copy)."""
+    if isinstance(mesh, pv.PolyData):
+        return mesh.copy()
+    if "algorithm" in inspect.signature(mesh.extract_surface).parameters:
+        return mesh.extract_surface(algorithm=None)
+    return mesh.extract_surface()
+
+
+def _node_quads(nx: int, ny: int, points: np.ndarray) -> pv.PolyData:
+    """Build the (nx, ny) grid of ``points`` (x fastest) as a PolyData of quads."""
+    node = np.arange(nx * ny).reshape(ny, nx)
+    a, b = node[:-1, :-1].ravel(), node[:-1, 1:].ravel()
+    c, d = node[1:, 1:].ravel(), node[1:, :-1].ravel()
+    faces = np.column_stack([np.full(a.size, 4), a, b, c, d]).ravel()
+    return pv.PolyData(np.asarray(points, dtype=float), faces=faces)
+
+
+def _soften(solid: np.ndarray) -> np.ndarray:
+    """Land fraction (ny, nx) in [0, 1]: ``solid`` averaged with its 8 neighbours.
+
+    Its 0.5 level is the drawn shoreline, smoother than the cells' staircase.
+    """
+    padded = np.pad(solid.astype(float), 1, mode="edge")
+    ny, nx = solid.shape
+    total = sum(
+        padded[1 + a : 1 + a + ny, 1 + b : 1 + b + nx] for a in (-1, 0, 1) for b in (-1, 0, 1)
+    )
+    return 0.5 * solid + 0.5 * total / 9.0
+
+
+def _quad(bounds: tuple[float, float, float, float], z: float) -> pv.PolyData:
+    x0, x1, y0, y1 = bounds
+    points = np.array([[x0, y0, z], [x1, y0, z], [x1, y1, z], [x0, y1, z]], dtype=float)
+    return pv.PolyData(points, faces=[4, 0, 1, 2, 3])
+
+
+class Scene:
+    """The picture of a case: terrain, water, bloom texture, front line and caption.
+
+    Parameters
+    ----------
+    case : Case
+        What to draw; ``case.simulation`` is read on each :meth:`update`.
+    off_screen : bool, optional
+        Render without a window (frames and movies); the viewer passes False.
+
+    Attributes
+    ----------
+    plotter : pyvista.Plotter
+        The plotter holding every actor.
+    bloom : app._texture.BloomImage
+        The RGBA image behind the bloom texture (``bloom.rgba``, rows south to north).
+    front : pyvista.PolyData
+        The phi = 0 isoline as drawn (updated in place).
+    """
+
+    def __init__(self, case: Case, *, off_screen: bool = True) -> None:
+        self.case = case
+        options = case.render
+        domain = case.domain
+        nx, ny, _ = domain.grid.dimensions
+        dx, dy, _ = domain.grid.spacing
+        ox, oy, _ = domain.grid.origin
+        self._solid = np.asarray(domain.solid, dtype=bool).reshape(ny, nx)
+        self._land = _soften(self._solid)
+        self._cell = float(min(dx, dy))
+        self.bounds = (ox, ox + (nx - 1) * dx, oy, oy + (ny - 1) * dy)
+        extent = max(self.bounds[1] - self.bounds[0], self.bounds[3] - self.bounds[2], 1e-9)
+        self._lift = 1e-3 * extent  # keeps the overlays off the water in depth
+
+        self.plotter = pv.Plotter(
+            off_screen=off_screen, window_size=list(options.size), theme=_theme()
+        )
+        self.plotter.enable_lightkit()
+        self.plotter.set_background(BACKGROUND_RGB, top=SKY_RGB)
+
+        # Display copy of phi on the grid's geometry (the viewer shows cached states).
+        self._grid = pv.ImageData(
+            dimensions=(nx, ny, 1), spacing=(dx, dy, 1.0), origin=(ox, oy, 0)
+        )
+        self._grid.point_data["phi"] = np.zeros(nx * ny)
+        self._phi = self._grid.point_data["phi"].reshape(ny, nx)
+
+        self._add_land(case, options.vertical_exaggeration)
+        self.plotter.add_mesh(
+            _quad(self.bounds, 0.0), color=WATER_RGB, ambient=0.2, specular=0.3, name="water"
+        )
+        self._add_bloom(options)
+        self.front = pv.PolyData()
+        self.plotter.add_mesh(
+            self.front,
+            color=options.front_rgb,
+            line_width=max(2.0, options.size[1] / 240.0),
+            lighting=False,
+            name="front",
+        )
+        self._text = self.plotter.add_text(
+            "", position=(0.015, 0.985), viewport=True, color=TEXT_RGB, name="caption"
+        )
+        self._text.prop.font_size = max(9, int(round(options.size[1] / 40)))
+        self._text.prop.justification_vertical = "top"
+        self.set_camera(options.camera)
+        self.update()
+
+    # -- construction -------------------------------------------------------------------
+
+    def _add_land(self, case: Case, exaggeration: float) -> None:
+        if case.terrain is not None:
+            land = _surface(case.terrain)
+            height = np.asarray(land.points[:, 2], dtype=float)
+            points = land.points.copy()
+            # land above the water is exaggerated; anything at or below it sinks under it
+            points[:, 2] = np.where(height > 0, height * exaggeration, height - self._lift)
+            land.points = points
+            land.point_data["rgb"] = land_colors(np.maximum(height, 0.0))
+            self.plotter.add_mesh(land, scalars="rgb", rgb=True, name="terrain")
+            return
+        if not self._solid.any():
+            return
+        ny, nx = self._solid.shape
+        flat = _node_quads(nx, ny, self._grid.points)
+        flat.point_data["solid"] = self._land.ravel()
+        land = flat.clip_scalar(scalars="solid", value=0.5, invert=False)
+        land.points[:, 2] = 0.5 * self._lift
+        self.plotter.add_mesh(land, color=LAND_RGB, name="land")
+
+    def _add_bloom(self, options) -> None:
+        self.bloom = BloomImage(
+            self._land,
+            (self._grid.spacing[0], self._grid.spacing[1]),
+            options.bloom_rgb,
+            options.bloom_opacity,
+        )
+        height, width = self.bloom.shape
+        image = pv.ImageData(dimensions=(width, height, 1))
+        image.point_data["rgba"] = self.bloom.rgba.reshape(-1, 4)
+        # the image's array is the BloomImage buffer's copy; keep a view of VTK's memory
+        self._texels = image.point_data["rgba"].reshape(height, width, 4)
+        self.bloom.rgba = self._texels
+        self._texture_image = image
+        self.texture = pv.Texture(image)
+        self.texture.interpolate = True
+        self.texture.mipmap = False
+        self.texture.repeat = False
+        overlay = _quad(self.bounds, self._lift)
+        # texel centres on the grid's nodes: the first and last texel centres at the edges
+        u0, u1 = 0.5 / width, 1.0 - 0.5 / width
+        v0, v1 = 0.5 / height, 1.0 - 0.5 / height
+        overlay.active_texture_coordinates = np.array(
+            [[u0, v0], [u1, v0], [u1, v1], [u0, v1]], dtype=float
+        )
+        self.plotter.add_mesh(overlay, texture=self.texture, lighting=False, name="bloom")
+
+    # -- per frame ----------------------------------------------------------------------
+
+    def update(
+        self,
+        phi: np.ndarray | None = None,
+        time: float | None = None,
+        area_m2: float | None = None,
+    ) -> None:
+        """Redraw from the simulation, or from a given state, updating actors in place.
+
+        Parameters
+        ----------
+        phi : numpy.ndarray, optional
+            Level set (ny, nx) to show; by default the simulation's current ``phi``.
+        time : float, optional
+            Simulated seconds for the caption; by default the simulation's ``time``.
+        area_m2 : float, optional
+            Covered area for the caption; by default the simulation's ``covered_area()``
+            when showing its own state, else the area of the water nodes with phi <= 0.
+        """
+        sim = self.case.simulation
+        own = phi is None
+        phi = np.asarray(sim.phi if own else phi, dtype=float).reshape(self._phi.shape)
+        time = float(sim.time) if time is None else float(time)
+        if area_m2 is None:
+            if own:
+                area_m2 = float(sim.covered_area())
+            else:
+                dx, dy, _ = self._grid.spacing
+                area_m2 = float(np.count_nonzero((phi <= 0) & ~self._solid) * dx * dy)
+
+        # land is a wall: no bloom and no front on it
+        self._phi[...] = np.where(self._solid, np.maximum(phi, 0.5 * self._cell), phi)
+        self._grid.point_data["phi"].Modified()
+
+        self.bloom.update(self._phi)
+        self._texture_image.point_data["rgba"].Modified()
+        self._texture_image.Modified()
+
+        front = self._grid.contour([0.0], scalars="phi")
+        if front.n_points:
+            front.points[:, 2] = 2.0 * self._lift
+        self.front.copy_from(front)
+        self._text.input = caption(self.case, time, area_m2)
+        self.time = time
+        self.area_m2 = area_m2
+
+    def set_camera(self, preset: CameraPreset) -> None:
+        """Point the camera: ``"top"`` (map view, north up) or ``"oblique"`` (from the south).
+
+        Parameters
+        ----------
+        preset : {"top", "oblique"}
+            The camera preset.
+        """
+        if preset not in ("top", "oblique"):
+            raise ValueError(f"camera preset must be 'top' or 'oblique', not {preset!r}")
+        x0, x1, y0, y1 = self.bounds
+        centre = np.array([(x0 + x1) / 2, (y0 + y1) / 2, 0.0])
+        width, depth = x1 - x0, y1 - y0
+        camera = self.plotter.camera
+        aspect = self.case.render.size[0] / self.case.render.size[1]
+        if preset == "top":
+            self.plotter.enable_parallel_projection()
+            camera.focal_point = tuple(centre)
+            camera.position = tuple(centre + [0.0, 0.0, 2.0 * max(width, depth)])
+            camera.up = (0.0, 1.0, 0.0)
+            camera.parallel_scale = 0.52 * max(depth, width / aspect)
+        else:
+            self.plotter.disable_parallel_projection()
+            elevation = np.radians(38.0)
+            camera.view_angle = 30.0
+            reach = 0.5 * max(depth, width / aspect) / np.tan(np.radians(15.0))
+            distance = 1.3 * reach
+            focal = centre + [0.0, 0.06 * depth, 0.0]
+            camera.focal_point = tuple(focal)
+            camera.position = tuple(
+                focal + distance * np.array([0.0, -np.cos(elevation), np.sin(elevation)])
+            )
+            camera.up = (0.0, 0.0, 1.0)
+        self.plotter.reset_camera_clipping_range()
+        self.camera = preset
+
+    def render(self) -> None:
+        """Render the current state."""
+        self.plotter.render()
+
+    def screenshot(self) -> np.ndarray:
+        """Render and return the picture.
+
+        Returns
+        -------
+        numpy.ndarray
+            uint8 array (height, width, 3).
+        """
+        self.plotter.render()
+        image = self.plotter.screenshot(return_img=True)
+        return np.ascontiguousarray(image[..., :3], dtype=np.uint8)
+
+    def close(self) -> None:
+        """Release the plotter and its window."""
+        self.plotter.close()
+
+    def __enter__(self) -> Scene:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -1,0 +1,295 @@
+"""The scene, off-screen with OSMesa: numbers first (texture, front, caption), then pixels."""
+
+from __future__ import annotations
+
+from datetime import datetime
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+from app.case import Case, RenderOptions
+from app.scene import Scene, caption
+
+pytestmark = pytest.mark.plotting
+
+DX = 100.0
+NX, NY = 100, 75
+CENTRE = (4000.0, 3400.0)
+RADIUS = 800.0
+GROWTH = 0.5  # m/s: the front moves 5 cells in 1000 s
+
+
+class _Domain:
+    def __init__(self, solid: np.ndarray, spacing: float) -> None:
+        ny, nx = solid.shape
+        self.solid, self.shape = solid, (ny, nx)
+        self.spacing, self.origin = (spacing, spacing), (0.0, 0.0)
+        self.grid = pv.ImageData(dimensions=(nx, ny, 1), spacing=(spacing, spacing, 1.0))
+        self.grid.point_data["solid"] = solid.ravel().astype(np.uint8)
+        self.grid.point_data["phi"] = np.ones(nx * ny)
+
+
+class _Simulation:
+    """Stand-in with the solver's attributes: a disc growing at a constant speed."""
+
+    def __init__(self, domain, centre, radius, growth) -> None:
+        self.domain, self.centre, self.radius, self.growth = domain, centre, radius, growth
+        self.time = 0.0
+        self.phi = domain.grid.point_data["phi"].reshape(domain.shape)
+        self._set()
+
+    def _set(self) -> None:
+        ny, nx = self.domain.shape
+        x, y = np.meshgrid(np.arange(nx) * DX, np.arange(ny) * DX)
+        r = self.radius + self.growth * self.time
+        self.phi[...] = np.hypot(x - self.centre[0], y - self.centre[1]) - r
+
+    def advance(self, duration, on_step=None) -> None:
+        self.time += duration
+        self._set()
+
+    def covered_area(self) -> float:
+        covered = (self.phi <= 0) & ~self.domain.solid
+        return float(np.count_nonzero(covered)) * DX * DX
+
+
+def _lake_solid() -> np.ndarray:
+    """An elliptic lake with a round island, land around it."""
+    j, i = np.mgrid[0:NY, 0:NX]
+    solid = ((i - NX / 2) / (NX * 0.45)) ** 2 + ((j - NY / 2) / (NY * 0.45)) ** 2 > 1
+    solid |= np.hypot(i - 70, j - 45) < 5
+    return solid
+
+
+def make_case(camera: str = "top", size=(320, 240), radius: float = RADIUS) -> Case:
+    solid = _lake_solid()
+    domain = _Domain(solid, DX)
+    sim = _Simulation(domain, CENTRE, radius, GROWTH)
+    return Case(
+        name="test lake",
+        simulation=sim,
+        projection=None,
+        lake_area_m2=float(np.count_nonzero(~solid)) * DX * DX,
+        output_times=np.linspace(0.0, 4000.0, 5),
+        start=datetime(2024, 7, 1, 6, 0),
+        render=RenderOptions(size=size, camera=camera),
+    )
+
+
+@pytest.fixture
+def scene():
+    s = Scene(make_case())
+    yield s
+    s.close()
+
+
+def node_xy() -> tuple[np.ndarray, np.ndarray]:
+    return np.meshgrid(np.arange(NX) * DX, np.arange(NY) * DX)
+
+
+# -- numbers ---------------------------------------------------------------------------------
+
+
+def test_texture_alpha_is_zero_where_phi_positive_and_on_land(scene):
+    sim = scene.case.simulation
+    k = scene.bloom.upsample
+    alpha = scene.bloom.rgba[::k, ::k, 3]  # the texels on the grid's nodes
+    assert alpha.shape == sim.phi.shape
+    solid = scene.case.domain.solid
+    assert np.all(alpha[sim.phi > 0] == 0)
+    assert np.all(alpha[solid] == 0)
+    assert np.all(alpha[(sim.phi <= 0) & ~solid] > 0)
+    # a soft edge: partial alpha next to the front, full opacity deep inside
+    full = round(255 * scene.case.render.bloom_opacity)
+    assert alpha.max() == full
+    assert np.any((alpha > 0) & (alpha < full))
+
+
+def test_texture_alpha_between_nodes_follows_interpolated_phi(scene):
+    sim = scene.case.simulation
+    at = scene.bloom.phi_at_texels(sim.phi)
+    alpha = scene.bloom.rgba[..., 3]
+    land = scene.bloom.phi_at_texels(scene.case.domain.solid.astype(float)) > 0.5
+    assert np.all(alpha[at > 0] == 0)
+    assert np.all(alpha[(at <= -DX) & ~land] == alpha.max())
+
+
+def test_texture_colour_is_tinted_algae(scene):
+    rgb = scene.bloom.rgba[..., :3].reshape(-1, 3).astype(float)
+    mean = rgb.mean(axis=0) / 255
+    assert mean[1] > mean[0] > mean[2]
+    assert np.allclose(mean, scene.case.render.bloom_rgb, atol=0.12)
+    assert rgb[:, 1].std() > 5  # a texture, not a flat colour
+
+
+def test_texture_is_deterministic():
+    a, b = Scene(make_case()), Scene(make_case())
+    try:
+        assert np.array_equal(a.bloom.rgba, b.bloom.rgba)
+    finally:
+        a.close()
+        b.close()
+
+
+def test_front_is_the_circle(scene):
+    front = scene.front
+    assert front.n_points > 0
+    assert front.n_lines > 0 or front.n_cells > 0
+    x0, x1, y0, y1, z0, z1 = front.bounds
+    assert abs((x1 - x0) / 2 - RADIUS) < DX
+    assert abs((y1 - y0) / 2 - RADIUS) < DX
+    assert abs((x0 + x1) / 2 - CENTRE[0]) < DX
+    r = np.hypot(front.points[:, 0] - CENTRE[0], front.points[:, 1] - CENTRE[1])
+    assert np.all(np.abs(r - RADIUS) < DX)
+    assert z0 == z1 > 0  # above the water
+
+
+def test_update_changes_actors_in_place(scene):
+    plotter = scene.plotter
+    actors = dict(plotter.actors)
+    front, texture = scene.front, scene.texture
+    image, n_before = texture.GetInput(), scene.front.n_points
+    scene.case.simulation.advance(1000.0)
+    scene.update()
+    assert dict(plotter.actors) == actors
+    assert scene.front is front and scene.texture is texture and texture.GetInput() is image
+    assert scene.front.n_points > n_before
+    x0, x1 = scene.front.bounds[:2]
+    assert abs((x1 - x0) / 2 - (RADIUS + GROWTH * 1000.0)) < DX
+
+
+def test_update_from_a_given_state(scene):
+    x, y = node_xy()
+    phi = np.hypot(x - 3000.0, y - 3000.0) - 500.0
+    scene.update(phi=phi, time=3600.0)
+    x0, x1 = scene.front.bounds[:2]
+    assert abs((x0 + x1) / 2 - 3000.0) < DX and abs((x1 - x0) / 2 - 500.0) < DX
+    assert scene.time == 3600.0
+    assert scene.area_m2 == pytest.approx(np.pi * 500.0**2, rel=0.1)
+
+
+def test_caption_has_date_and_area():
+    case = make_case()
+    text = caption(case, 3 * 3600.0 + 60.0, 2.5e6)
+    percent = 100 * 2.5e6 / case.lake_area_m2
+    assert "2024-07-01 09:01" in text
+    assert "2.50 km\u00b2" in text
+    assert f"{percent:.1f} % of the lake" in text
+
+
+def test_scene_text_shows_the_simulation(scene):
+    scene.case.simulation.advance(1800.0)
+    scene.update()
+    assert "2024-07-01 06:30" in scene._text.input
+
+
+def test_bad_camera_preset(scene):
+    with pytest.raises(ValueError, match="camera preset"):
+        scene.set_camera("side")
+
+
+def test_window_size_and_screenshot(scene):
+    image = scene.screenshot()
+    assert image.shape == (240, 320, 3) and image.dtype == np.uint8
+
+
+# -- pixels ----------------------------------------------------------------------------------
+
+
+def bloom_mask(image: np.ndarray) -> np.ndarray:
+    """Pixels of the bloom's green (the land is sand, the water blue, the front yellow)."""
+    r, g, b = (image[..., c].astype(int) for c in range(3))
+    return (g > r + 25) & (g > b + 25)
+
+
+def to_pixels(scene: Scene, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rows and columns of the screenshot where world points (n, 3) land."""
+    renderer = scene.plotter.renderer
+    height = scene.plotter.window_size[1]
+    coord = pv._vtk.vtkCoordinate()
+    coord.SetCoordinateSystemToWorld()
+    rows, cols = [], []
+    for p in points:
+        coord.SetValue(*map(float, p))
+        x, y = coord.GetComputedDoubleDisplayValue(renderer)
+        rows.append(int(round(height - 1 - y)))
+        cols.append(int(round(x)))
+    return np.array(rows), np.array(cols)
+
+
+def sample(scene: Scene, image: np.ndarray, mask: np.ndarray, step: int = 3) -> np.ndarray:
+    """The image's pixels over the grid nodes selected by ``mask`` (every ``step``-th)."""
+    x, y = node_xy()
+    sel = np.zeros_like(mask)
+    sel[::step, ::step] = True
+    sel &= mask
+    points = np.column_stack([x[sel], y[sel], np.zeros(sel.sum())])
+    rows, cols = to_pixels(scene, points)
+    h, w = image.shape[:2]
+    inside = (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
+    return image[rows[inside], cols[inside]]
+
+
+def regions(scene: Scene):
+    sim = scene.case.simulation
+    solid = scene.case.domain.solid
+    bloom = (sim.phi <= -1.5 * DX) & ~solid
+    clear = (sim.phi > 1.5 * DX) & ~solid
+    # land well away from the shore (the shoreline is drawn between nodes)
+    land = solid.copy()
+    for axis in (0, 1):
+        for shift in (-1, 1):
+            land &= np.roll(solid, shift, axis=axis)
+    return bloom, clear, land
+
+
+def test_top_view_bloom_is_over_water_where_phi_negative(scene):
+    image = scene.screenshot()
+    bloom, clear, land = regions(scene)
+    assert bloom.sum() > 20 and clear.sum() > 20 and land.sum() > 20
+    assert bloom_mask(sample(scene, image, bloom)[None])[0].mean() > 0.95
+    assert not bloom_mask(sample(scene, image, clear)[None]).any()
+    assert not bloom_mask(sample(scene, image, land)[None]).any()
+
+
+def test_bloom_pixels_grow_between_frames(scene):
+    first = bloom_mask(scene.screenshot()).sum()
+    scene.case.simulation.advance(1000.0)
+    scene.update()
+    second = bloom_mask(scene.screenshot()).sum()
+    assert first > 100
+    # the disc's radius grows from 8 to 13 cells: its area by (13/8)^2 ~ 2.6
+    assert second > 2.0 * first
+
+
+def test_no_bloom_no_green():
+    s = Scene(make_case(radius=-1e4))
+    try:
+        assert s.front.n_points == 0
+        assert not bloom_mask(s.screenshot()).any()
+        assert "0.00 km" in s._text.input
+    finally:
+        s.close()
+
+
+def test_oblique_view_shows_the_bloom():
+    s = Scene(make_case(camera="oblique"))
+    try:
+        oblique = s.screenshot()
+        s.set_camera("top")
+        top = s.screenshot()
+        assert s.camera == "top"
+        assert bloom_mask(oblique).sum() > 100
+        assert not np.array_equal(oblique, top)
+    finally:
+        s.close()
+
+
+def test_same_input_same_pixels():
+    images = []
+    for _ in range(2):
+        s = Scene(make_case(camera="oblique"))
+        images.append(s.screenshot())
+        s.close()
+    assert np.array_equal(images[0], images[1])

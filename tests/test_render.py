@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import pyvista as pv
 
+import solver
 from app.case import Case, RenderOptions
 from app.scene import Scene, caption
 
@@ -20,40 +21,6 @@ RADIUS = 800.0
 GROWTH = 0.5  # m/s: the front moves 5 cells in 1000 s
 
 
-class _Domain:
-    def __init__(self, solid: np.ndarray, spacing: float) -> None:
-        ny, nx = solid.shape
-        self.solid, self.shape = solid, (ny, nx)
-        self.spacing, self.origin = (spacing, spacing), (0.0, 0.0)
-        self.grid = pv.ImageData(dimensions=(nx, ny, 1), spacing=(spacing, spacing, 1.0))
-        self.grid.point_data["solid"] = solid.ravel().astype(np.uint8)
-        self.grid.point_data["phi"] = np.ones(nx * ny)
-
-
-class _Simulation:
-    """Stand-in with the solver's attributes: a disc growing at a constant speed."""
-
-    def __init__(self, domain, centre, radius, growth) -> None:
-        self.domain, self.centre, self.radius, self.growth = domain, centre, radius, growth
-        self.time = 0.0
-        self.phi = domain.grid.point_data["phi"].reshape(domain.shape)
-        self._set()
-
-    def _set(self) -> None:
-        ny, nx = self.domain.shape
-        x, y = np.meshgrid(np.arange(nx) * DX, np.arange(ny) * DX)
-        r = self.radius + self.growth * self.time
-        self.phi[...] = np.hypot(x - self.centre[0], y - self.centre[1]) - r
-
-    def advance(self, duration, on_step=None) -> None:
-        self.time += duration
-        self._set()
-
-    def covered_area(self) -> float:
-        covered = (self.phi <= 0) & ~self.domain.solid
-        return float(np.count_nonzero(covered)) * DX * DX
-
-
 def _lake_solid() -> np.ndarray:
     """An elliptic lake with a round island, land around it."""
     j, i = np.mgrid[0:NY, 0:NX]
@@ -62,10 +29,15 @@ def _lake_solid() -> np.ndarray:
     return solid
 
 
-def make_case(camera: str = "top", size=(320, 240), radius: float = RADIUS) -> Case:
+def make_case(camera: str = "top", size=(320, 240), radius: float | None = RADIUS) -> Case:
+    """The test lake with one round patch (none if ``radius`` is None), growing."""
     solid = _lake_solid()
-    domain = _Domain(solid, DX)
-    sim = _Simulation(domain, CENTRE, radius, GROWTH)
+    domain = solver.Domain(solid, DX)
+    if radius is None:
+        phi0 = np.full(domain.shape, 10 * DX)
+    else:
+        phi0 = solver.seeds_to_phi(domain, [(*CENTRE, radius)])
+    sim = solver.Simulation(domain, phi0, growth=GROWTH)
     return Case(
         name="test lake",
         simulation=sim,
@@ -264,7 +236,7 @@ def test_bloom_pixels_grow_between_frames(scene):
 
 
 def test_no_bloom_no_green():
-    s = Scene(make_case(radius=-1e4))
+    s = Scene(make_case(radius=None))
     try:
         assert s.front.n_points == 0
         assert not bloom_mask(s.screenshot()).any()

@@ -157,5 +157,7 @@ def reinitialize(
     work = np.empty_like(out)
     tiles = _band.all_tiles(out.shape)
     mask = np.ones(_band.tile_shape(out.shape), dtype=np.uint8)
-    reinit_tiles(out, work, tiles, mask, dx, dy, w)
+    none = np.zeros((1, 1), dtype=out.dtype)
+    reinit_tiles(out, work, tiles, mask, dx, dy, w, np.zeros((1, 1), dtype=np.uint8),
+                 none, none, True, False)
     return out

@@ -14,12 +14,14 @@ from numba import njit
 __all__ = [
     "TILE",
     "extrapolate_into_solid",
+    "is_held",
     "velocity",
     "advect",
     "copy_tiles",
     "clamp_band",
     "clamp_solid",
     "active_tiles",
+    "gradient_error",
 ]
 
 TILE = 16
@@ -66,6 +68,21 @@ def _drift_at(dux, duy, uniform, j, i):
     if uniform:
         return dux[0, 0], duy[0, 0]
     return dux[j, i], duy[j, i]
+
+
+@njit(cache=True)
+def is_held(layer, dux, duy, d_uniform, j, i):
+    """Whether water point (j, i) is next to land that the drift pushes it onto."""
+    if layer[j, i] != 0:
+        return False
+    ny, nx = layer.shape
+    vx, vy = _drift_at(dux, duy, d_uniform, j, i)
+    return (
+        (i < nx - 1 and layer[j, i + 1] != 0 and vx > 0.0)
+        or (i > 0 and layer[j, i - 1] != 0 and vx < 0.0)
+        or (j < ny - 1 and layer[j + 1, i] != 0 and vy > 0.0)
+        or (j > 0 and layer[j - 1, i] != 0 and vy < 0.0)
+    )
 
 
 @njit(cache=True)
@@ -198,17 +215,9 @@ def advect(phi, out, ux, uy, layer, tiles, dx, dy, dt, cubic, growth, g_uniform,
                     v = _cubic(phi, x0, y0)
                 else:
                     v = _bilinear(phi, x0, y0)
-                if layer[j, i] == 0:
-                    vx, vy = _drift_at(dux, duy, d_uniform, j, i)
-                    held = (
-                        (i < nx - 1 and layer[j, i + 1] != 0 and vx > 0.0)
-                        or (i > 0 and layer[j, i - 1] != 0 and vx < 0.0)
-                        or (j < ny - 1 and layer[j + 1, i] != 0 and vy > 0.0)
-                        or (j > 0 and layer[j - 1, i] != 0 and vy < 0.0)
-                    )
-                    if held:
-                        g = growth[0, 0] if g_uniform else growth[j, i]
-                        v = min(v, phi[j, i] - g * dt)
+                if is_held(layer, dux, duy, d_uniform, j, i):
+                    g = growth[0, 0] if g_uniform else growth[j, i]
+                    v = min(v, phi[j, i] - g * dt)
                 out[j, i] = min(max(v, -width), width)
 
 
@@ -279,3 +288,22 @@ def active_tiles(phi, tiles, width, flags):
             if f:
                 break
         flags[tiles[t, 0], tiles[t, 1]] = f
+
+
+@njit(cache=True)
+def gradient_error(phi, tiles, dx, dy, near):
+    """Mean of ||grad(phi)| - 1| over the points with |phi| < ``near`` (0 when none)."""
+    ny, nx = phi.shape
+    total = 0.0
+    count = 0
+    for t in range(tiles.shape[0]):
+        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        for j in range(max(j0, 1), min(j1, ny - 1)):
+            for i in range(max(i0, 1), min(i1, nx - 1)):
+                if abs(phi[j, i]) >= near:
+                    continue
+                gx = (phi[j, i + 1] - phi[j, i - 1]) / (2.0 * dx)
+                gy = (phi[j + 1, i] - phi[j - 1, i]) / (2.0 * dy)
+                total += abs(np.sqrt(gx * gx + gy * gy) - 1.0)
+                count += 1
+    return total / count if count else 0.0

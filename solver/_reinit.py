@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._kernels import TILE
+from ._kernels import TILE, is_held
 
 __all__ = ["reinit_tiles", "covered_area"]
 
@@ -93,7 +93,7 @@ def _quad_segments(p00, p10, p11, p01, seg):
 
 
 @njit(cache=True)
-def reinit_tiles(phi, work, tiles, mask, dx, dy, width):
+def reinit_tiles(phi, work, tiles, mask, dx, dy, width, layer, dux, duy, d_uniform, hold):
     """Replace phi on the tiles by the signed distance to its own zero contour.
 
     Parameters
@@ -110,6 +110,11 @@ def reinit_tiles(phi, work, tiles, mask, dx, dy, width):
         Spacing in metres.
     width : float
         Band half-width in metres; distances are clamped to it.
+    layer, dux, duy, d_uniform
+        Solid classification and drift (see :func:`_kernels.advect`).
+    hold : bool
+        When True, a covered water point that the drift holds against the shore keeps its
+        value if that is more negative, so that a patch held there does not fade.
     """
     ny, nx = phi.shape
     for t in range(tiles.shape[0]):
@@ -147,7 +152,12 @@ def reinit_tiles(phi, work, tiles, mask, dx, dy, width):
         for j in range(j0, min(j0 + TILE, ny)):
             for i in range(i0, min(i0 + TILE, nx)):
                 d = np.sqrt(work[j, i])
-                phi[j, i] = -d if phi[j, i] <= 0.0 else d
+                if phi[j, i] > 0.0:
+                    phi[j, i] = d
+                elif not (hold and is_held(layer, dux, duy, d_uniform, j, i)):
+                    phi[j, i] = -d
+                else:
+                    phi[j, i] = min(phi[j, i], -d)
 
 
 @njit(cache=True)

@@ -19,8 +19,11 @@ __all__ = ["Simulation", "Scheme"]
 Scheme = Literal["cubic", "bilinear"]
 SCHEMES = ("cubic", "bilinear")
 
-#: Half-width of the narrow band in cells: the cubic stencil (2), the normal (1) and a step.
+#: Least half-width of the narrow band in cells: the cubic stencil (2), the normal (1) and
+#: a step's reach.
 BAND_CELLS = 5
+#: Reinitialise when the mean of ||grad(phi)| - 1| next to the front exceeds this.
+REINIT_TOL = 0.1
 #: Solid layers into which phi is extrapolated before each step (the stencils' reach).
 SOLID_LAYERS = 4
 
@@ -52,7 +55,8 @@ class Simulation:
     cfl : float, optional
         Courant number: a step moves the front at most ``cfl`` cells. In (0, 4].
     reinit_every : int, optional
-        Steps between reinitialisations (0: never).
+        Steps between checks of the distance property near the front: when the mean of
+        ``||grad(phi)| - 1|`` there exceeds 0.1, phi is reinitialised (0: never).
     scheme : {"cubic", "bilinear"}, optional
         Interpolation of the backtrace: Catmull-Rom bicubic (default) or the paper's
         bilinear, kept for comparison.
@@ -107,8 +111,10 @@ class Simulation:
 
         dx, dy = domain.spacing
         self._h = min(dx, dy)
-        self.width = BAND_CELLS * self._h
-        self._rings = 1 + int(np.ceil((BAND_CELLS + self.cfl + 2) / _kernels.TILE))
+        cells = max(BAND_CELLS, int(np.ceil(self.cfl)) + 3)
+        self.width = cells * self._h
+        self._rings = 1 + int(np.ceil((cells + self.cfl + 2) / _kernels.TILE))
+        self.reinits = 0
 
         # State: phi lives in the grid's point data (x fastest), viewed as (ny, nx).
         grid = domain.grid
@@ -124,7 +130,9 @@ class Simulation:
         self.phi[...] = init
         tiles = _band.all_tiles(shape)
         self._flags = np.ones(_band.tile_shape(shape), dtype=np.uint8)
-        reinit_tiles(self.phi, self._work, tiles, self._flags, dx, dy, self.width)
+        none = np.zeros((1, 1), dtype=self.dtype)
+        reinit_tiles(self.phi, self._work, tiles, self._flags, dx, dy, self.width,
+                     self._layer, none, none, True, False)
         _kernels.clamp_solid(self.phi, self._layer, tiles, self._eps, self.width)
         _kernels.active_tiles(self.phi, tiles, self.width, self._flags)
         self.time = 0.0
@@ -218,8 +226,12 @@ class Simulation:
                             dux, duy, d_uniform, self.width)
             _kernels.copy_tiles(work, phi, tiles)
             if self.reinit_every and (self.steps + 1) % self.reinit_every == 0:
-                mask = proc.astype(np.uint8)
-                reinit_tiles(phi, work, tiles, mask, dx, dy, self.width)
+                err = _kernels.gradient_error(phi, tiles, dx, dy, 2.0 * self._h)
+                if err > REINIT_TOL:
+                    mask = proc.astype(np.uint8)
+                    reinit_tiles(phi, work, tiles, mask, dx, dy, self.width, layer,
+                                 dux, duy, d_uniform, True)
+                    self.reinits += 1
             _kernels.clamp_solid(phi, layer, tiles, self._eps, self.width)
             _kernels.active_tiles(phi, tiles, self.width, self._flags)
             self._vtk_phi.Modified()

@@ -47,7 +47,7 @@ DEFAULT_START = datetime(2021, 5, 30, 8, 0, tzinfo=timezone(timedelta(hours=8)))
 #: The built-in default scenario (also ``examples/taihu.toml``).
 DEFAULT_TOML = """\
 # Taihu (the built-in GSHHG outline): bloom patches in the three northern bays,
-# growing for two days and drifting with a light south-westerly breeze.
+# growing for two days and drifting out into the open lake with a light north-easterly breeze.
 name = "Taihu, northern bays"
 start = 2021-05-30T08:00:00+08:00
 duration = "2 days"
@@ -59,26 +59,26 @@ lake_at = [120.2, 31.2]
 cells = 300
 
 [[seeds]]   # Meiliang Bay
-lon = 120.20
-lat = 31.45
-radius = "1.5 km"
+lon = 120.19
+lat = 31.44
+radius = "1.2 km"
 
 [[seeds]]   # Zhushan Bay
-lon = 119.98
-lat = 31.40
+lon = 120.00
+lat = 31.38
 radius = "1.2 km"
 
 [[seeds]]   # Gonghu Bay
 lon = 120.35
 lat = 31.40
-radius = "1.2 km"
+radius = "1.5 km"
 
 [growth]
-speed = "0.25 km/day"
+speed = "1 km/day"     # the patch edge moves outwards along its normal
 
 [drift]
-wind_speed = "4 m/s"
-wind_from = 225        # degrees clockwise from north the wind blows FROM (south-west)
+wind_speed = "2 m/s"
+wind_from = 45         # degrees clockwise from north the wind blows FROM (north-east)
 wind_factor = 0.03
 
 [output]
@@ -145,14 +145,14 @@ class GridSpec:
         Cells along the longer side of the lake's bounding box (used unless ``spacing``).
     spacing : float, optional
         Cell size in metres ("200 m").
-    margin : float
-        Land margin around the lake in metres.
+    margin : int
+        Cells of land added around the lake's bounding box on every side.
     """
 
     SECTION: ClassVar[str] = "grid"
     cells: int = param(300, kind="int", lo=16, hi=4000)
     spacing: float | None = param(unit="length", lo=1.0, hi=1e5)
-    margin: float | None = param(unit="length", lo=0.0, hi=1e5)
+    margin: int = param(2, kind="int", lo=0, hi=1000)
 
     def __post_init__(self) -> None:
         check(self, self.SECTION)
@@ -505,7 +505,8 @@ class Scenario:
     lake, grid, growth, drift, output, render, solver
         The sections.
     seeds : tuple of SeedSpec
-        Initial discs (``[[seeds]]``).
+        Initial discs (``[[seeds]]``). With neither seeds nor a seed map, one patch is
+        put where the water is farthest from any shore.
     seed_map : SeedMapSpec, optional
         Initial patches from an observed bloom map, instead of (or as well as) seeds.
     source : str
@@ -529,8 +530,6 @@ class Scenario:
     def __post_init__(self) -> None:
         if not (np.isfinite(self.duration) and self.duration > 0):
             raise ScenarioError(f"{self.source}: duration must be more than 0 s")
-        if not self.seeds and self.seed_map is None:
-            raise ScenarioError(f"{self.source}: no initial patches; add [[seeds]] or [seed_map]")
 
     @property
     def output_times(self) -> np.ndarray:

@@ -19,7 +19,15 @@ from typing import Literal
 
 from app.errors import ScenarioError
 
-__all__ = ["LENGTHS", "SPEEDS", "TIMES", "Dimension", "format_duration", "parse"]
+__all__ = [
+    "LENGTHS",
+    "SPEEDS",
+    "TIMES",
+    "Dimension",
+    "format_duration",
+    "format_length",
+    "parse",
+]
 
 Dimension = Literal["length", "time", "speed"]
 
@@ -184,3 +192,10 @@ def format_duration(seconds: float) -> str:
     if mins:
         parts.append(f"{mins} min")
     return " ".join(parts)
+
+
+def format_length(metres: float) -> str:
+    """Write a length in metres the way people read it ("350 m", "2.4 km")."""
+    if abs(metres) < 1000:
+        return f"{metres:.0f} m"
+    return f"{metres / 1000:.3g} km"

@@ -128,8 +128,7 @@ def test_required_parts():
         parse_scenario({"duration": "1 h"}, source="x.toml")
     with pytest.raises(ScenarioError, match=r"no duration"):
         parse_scenario({"lake": {"lake_at": [1, 2]}}, source="x.toml")
-    with pytest.raises(ScenarioError, match=r"no initial patches"):
-        parse_scenario({"duration": "1 h", "lake": {"lake_at": [1, 2]}}, source="x.toml")
+    assert parse_scenario({"duration": "1 h", "lake": {"lake_at": [1, 2]}}).seeds == ()
     with pytest.raises(ScenarioError, match=r"\[lake\] needs one of file, lake_at, image"):
         parse_scenario({"duration": "1 h", "lake": {}}, source="x.toml")
     with pytest.raises(ScenarioError, match=r"duration = 'soon' is not a time"):

@@ -1,0 +1,280 @@
+"""From a scenario to a ready-to-run :class:`~app.case.Case`: lake, grid, patches, forcing.
+
+This is where the packages meet (gis -> solver -> app): the lake outline is projected and
+rasterised by gis, the patches and forcing are put on the grid, and a solver.Simulation is
+built at time 0.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+
+import numpy as np
+from scipy import ndimage
+
+import gis
+import solver
+from app import forcing, units
+from app.case import Case
+from app.errors import ScenarioError
+from app.scenario import DEFAULT_START, Scenario, SeedSpec
+
+__all__ = [
+    "auto_seed",
+    "build_case",
+    "grid_lonlat",
+    "initial_phi",
+    "lake_grid",
+    "make_drift",
+    "make_growth",
+    "start_time",
+]
+
+
+def lake_grid(scenario: Scenario) -> tuple[solver.Domain, gis.Projection, str]:
+    """Return the boundary grid, the projection and a name for the scenario's lake.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``lake`` and ``grid`` sections are used.
+
+    Returns
+    -------
+    domain : solver.Domain
+        The boundary grid in the projection's metres.
+    projection : gis.Projection
+        Azimuthal equidistant about the lake's centre.
+    name : str
+        The lake's name, as the outline gives it.
+    """
+    lake, grid = scenario.lake, scenario.grid
+    if lake.image is not None:
+        return _image_grid(scenario)
+    if lake.file is not None:
+        if not lake.file.is_file():
+            raise ScenarioError(f"lake outline file {str(lake.file)!r} not found")
+        outline = gis.read_outline(lake.file)
+    else:
+        outline = gis.lake_at(*lake.lake_at)
+    projection = gis.Projection.for_outline(outline)
+    size = {"spacing": grid.spacing} if grid.spacing is not None else {"cells": grid.cells}
+    solid, spacing, origin = gis.rasterize(outline, projection, margin=grid.margin, **size)
+    if solid.all():
+        raise ScenarioError(
+            f"{scenario.source}: the lake has no water cell on a grid of {spacing:g} m; "
+            "use more cells or a smaller spacing"
+        )
+    return solver.Domain(solid, spacing, origin), projection, outline.name
+
+
+def _image_grid(scenario: Scenario) -> tuple[solver.Domain, gis.Projection, str]:
+    raise ScenarioError(f"{scenario.source}: lake.image is not supported by this gis version")
+
+
+def grid_lonlat(domain: solver.Domain, projection: gis.Projection):
+    """Return the lon and lat (ny, nx) of every grid point."""
+    x, y = domain.coordinates()
+    xx, yy = np.meshgrid(x, y)
+    return projection.inverse(xx, yy)
+
+
+def _where(seed: SeedSpec) -> str:
+    return f"lon {seed.lon:.4f}, lat {seed.lat:.4f}"
+
+
+def _check_seed(
+    k: int, seed: SeedSpec, x: float, y: float, domain: solver.Domain, projection: gis.Projection
+) -> None:
+    ny, nx = domain.shape
+    fi, fj = domain.index_of(x, y)
+    if not (0 <= fi <= nx - 1 and 0 <= fj <= ny - 1):
+        raise ScenarioError(
+            f"seed {k} ({_where(seed)}) is outside the lake's grid; move it onto the lake"
+        )
+    i, j = int(round(fi)), int(round(fj))
+    if not domain.solid[j, i]:
+        return
+    _, (jj, ii) = ndimage.distance_transform_edt(domain.solid, return_indices=True)
+    wx, wy = domain.coordinates()[0][ii[j, i]], domain.coordinates()[1][jj[j, i]]
+    lon, lat = projection.inverse(wx, wy)
+    away = float(np.hypot(wx - x, wy - y))
+    raise ScenarioError(
+        f"seed {k} ({_where(seed)}) is on land at this grid's resolution; the nearest water "
+        f"is {units.format_length(away)} away, at lon {float(lon):.4f}, lat {float(lat):.4f}"
+    )
+
+
+def initial_phi(
+    scenario: Scenario, domain: solver.Domain, projection: gis.Projection
+) -> np.ndarray:
+    """Return the initial level set (negative inside the patches) of a scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``seeds`` (discs in lon/lat) and ``seed_map`` (an observed bloom map).
+    domain : solver.Domain
+        The grid.
+    projection : gis.Projection
+        Lon/lat to the grid's metres.
+
+    Returns
+    -------
+    numpy.ndarray
+        phi0 (ny, nx) in metres.
+
+    Raises
+    ------
+    ScenarioError
+        When a seed is outside the grid or on land (naming the nearest water), or the bloom
+        map covers no water.
+    """
+    phi = np.full(domain.shape, np.inf)
+    if scenario.seeds:
+        lon = np.array([s.lon for s in scenario.seeds])
+        lat = np.array([s.lat for s in scenario.seeds])
+        x, y = projection.forward(lon, lat)
+        x, y = np.atleast_1d(x), np.atleast_1d(y)
+        for k, seed in enumerate(scenario.seeds, start=1):
+            _check_seed(k, seed, float(x[k - 1]), float(y[k - 1]), domain, projection)
+        discs = [
+            (float(a), float(b), s.radius) for a, b, s in zip(x, y, scenario.seeds, strict=True)
+        ]
+        phi = np.minimum(phi, solver.seeds_to_phi(domain, discs))
+    if scenario.seed_map is not None:
+        phi = np.minimum(phi, _map_phi(scenario, domain, projection))
+    if not scenario.seeds and scenario.seed_map is None:
+        phi = solver.seeds_to_phi(domain, [auto_seed(domain)])
+    return phi
+
+
+def auto_seed(domain: solver.Domain) -> tuple[float, float, float]:
+    """Return one patch (x, y, radius) where the water is farthest from any shore.
+
+    The radius is a fifth of that distance, at least two cells.
+    """
+    distance = ndimage.distance_transform_edt(~domain.solid, sampling=domain.spacing[::-1])
+    j, i = np.unravel_index(int(np.argmax(distance)), distance.shape)
+    x, y = domain.coordinates()
+    radius = max(0.2 * float(distance[j, i]), 2.0 * max(domain.spacing))
+    return float(x[i]), float(y[j]), radius
+
+
+def _map_phi(scenario: Scenario, domain: solver.Domain, projection: gis.Projection) -> np.ndarray:
+    raise ScenarioError(f"{scenario.source}: [seed_map] is not supported by this gis version")
+
+
+def make_growth(
+    scenario: Scenario, domain: solver.Domain, projection: gis.Projection
+) -> float | np.ndarray:
+    """Return the normal speed in m/s: the scenario's value, or its raster on the grid."""
+    spec = scenario.growth
+    if spec.raster is None:
+        return spec.speed
+    field = forcing.read_lonlat_grid(spec.raster)
+    if "value" not in field.values or field.time_s is not None:
+        raise ScenarioError(f"{spec.raster}: a growth raster holds one array, 'value'")
+    lon, lat = grid_lonlat(domain, projection)
+    scale = units.parse(f"1 {spec.unit}", "speed")
+    return scale * forcing.sample_lonlat_grid(field, "value", lon, lat, fill=0.0)
+
+
+def start_time(scenario: Scenario) -> datetime:
+    """Return the simulated clock at t = 0: the scenario's, the station's first, or a default."""
+    if scenario.start is not None:
+        return scenario.start
+    if scenario.drift.station is not None:
+        return forcing.read_station_csv(
+            scenario.drift.station, speed_unit=scenario.drift.speed_unit
+        ).times[0]
+    return DEFAULT_START
+
+
+def make_drift(
+    scenario: Scenario, domain: solver.Domain, projection: gis.Projection, start: datetime
+) -> forcing.DriftArg:
+    """Return the drift argument of :class:`solver.Simulation` for a scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``drift`` section.
+    domain : solver.Domain
+        The grid (for gridded fields).
+    projection : gis.Projection
+        Lon/lat of the grid (for gridded fields).
+    start : datetime
+        Simulated clock at t = 0 (for station series).
+
+    Returns
+    -------
+    tuple or callable
+        ``(ux, uy)`` in m/s (floats or arrays), or ``drift(t) -> (ux, uy)``.
+    """
+    spec = scenario.drift
+    if spec.kind == "constant":
+        ux, uy = forcing.towards_vector(spec.speed, spec.towards)
+        return float(ux), float(uy)
+    if spec.kind == "wind":
+        ux, uy = forcing.wind_drift(spec.wind_speed, spec.wind_from, spec.wind_factor)
+        return float(ux), float(uy)
+    if spec.kind == "station":
+        series = forcing.read_station_csv(spec.station, speed_unit=spec.speed_unit)
+        return forcing.StationDrift(series, start, spec.wind_factor)
+    if spec.kind == "field":
+        field = forcing.read_lonlat_grid(spec.field)
+        if not {"u", "v"} <= set(field.values):
+            raise ScenarioError(f"{spec.field}: a drift field holds arrays 'u' and 'v' (m/s)")
+        lon, lat = grid_lonlat(domain, projection)
+        ux = spec.field_factor * forcing.sample_lonlat_grid(field, "u", lon, lat)
+        uy = spec.field_factor * forcing.sample_lonlat_grid(field, "v", lon, lat)
+        drift = forcing.GriddedDrift(ux, uy, field.time_s)
+        return drift.steady if drift.steady is not None else drift
+    return 0.0, 0.0
+
+
+def _terrain(domain: solver.Domain, projection: gis.Projection):
+    if not hasattr(gis, "terrain"):
+        return None
+    return None
+
+
+def build_case(scenario: Scenario) -> Case:
+    """Build the ready-to-run case of a scenario (simulation at t = 0).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        What to simulate.
+
+    Returns
+    -------
+    Case
+        The simulation, projection, lake area, output times, start and render options.
+
+    Raises
+    ------
+    ScenarioError, gis.GISError, solver.SolverError
+        On bad input, with a message naming the value.
+    """
+    domain, projection, lake_name = lake_grid(scenario)
+    start = start_time(scenario)
+    phi0 = initial_phi(scenario, domain, projection)
+    simulation = solver.Simulation(
+        domain,
+        phi0,
+        growth=make_growth(scenario, domain, projection),
+        drift=make_drift(scenario, domain, projection, start),
+        **scenario.solver.kwargs(),
+    )
+    return Case(
+        name=scenario.name or lake_name,
+        simulation=simulation,
+        projection=projection,
+        lake_area_m2=domain.water_area(),
+        output_times=scenario.output_times,
+        start=start,
+        terrain=_terrain(domain, projection),
+        render=scenario.render.options(),
+    )

@@ -16,7 +16,7 @@ from pathlib import Path
 import gis
 import solver
 from app import __version__, units
-from app.errors import AppError, DisplayError, ScenarioError
+from app.errors import AppError, ScenarioError
 from app.scenario import LakeSpec, Scenario, default_scenario, load_scenario, parse_size
 
 __all__ = ["build_parser", "main", "scenario_from_args"]
@@ -172,16 +172,6 @@ def _replace(spec, **changes):
     return dataclasses.replace(spec, **changes)
 
 
-def _check_display() -> None:
-    if sys.platform.startswith("linux") and not (
-        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
-    ):
-        raise DisplayError(
-            "no display for the viewer (DISPLAY is not set); use 'bloomfront run' to write "
-            "frames and a movie off-screen instead"
-        )
-
-
 def _summary(result, out: Path) -> str:
     a0, a1 = result.areas[0] / 1e6, result.areas[-1] / 1e6
     frames = "" if not (out / "frames").is_dir() else f"{len(result.times)} frames, "
@@ -212,9 +202,9 @@ def _run(args: argparse.Namespace) -> int:
 
 def _view(args: argparse.Namespace) -> int:
     from app.setup import build_case
-    from app.viewer import view
+    from app.viewer import check_display, view
 
-    _check_display()
+    check_display()  # before the case is built, so that the error comes at once
     view(build_case(scenario_from_args(args)))
     return 0
 

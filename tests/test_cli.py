@@ -1,0 +1,317 @@
+"""The command line: the default run, options, and one-line errors without output."""
+
+from __future__ import annotations
+
+import csv
+import json
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+import pyvista as pv
+
+import app.scenario
+from app.cli import main
+
+SMALL = ["--cells", "120", "--frames", "3", "--size", "320x240", "--quiet"]
+TAIHU_BOUNDS = (119.89, 30.92, 120.61, 31.55)  # GSHHG Taihu, lon/lat
+
+
+def read_area(path: Path) -> list[dict]:
+    with path.open() as handle:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(handle)]
+
+
+def square_lake(path: Path, lon0=120.0, lat0=31.0, size=0.1, island=0.02) -> Path:
+    """A square lake with a square island in the middle (a hole), as GeoJSON."""
+
+    def ring(c, h, ccw=True):
+        pts = [
+            [c[0] - h, c[1] - h],
+            [c[0] + h, c[1] - h],
+            [c[0] + h, c[1] + h],
+            [c[0] - h, c[1] + h],
+        ]
+        pts = pts if ccw else pts[::-1]
+        return [*pts, pts[0]]
+
+    c = (lon0 + size / 2, lat0 + size / 2)
+    geometry = {
+        "type": "Polygon",
+        "coordinates": [ring(c, size / 2), ring((c[0] + size / 4, c[1]), island, False)],
+    }
+    path.write_text(
+        json.dumps({"type": "Feature", "properties": {"name": "Square"}, "geometry": geometry})
+    )
+    return path
+
+
+def assert_one_line_error(capsys, rc, *patterns):
+    out, err = capsys.readouterr()
+    assert rc != 0
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("bloomfront: error: ")
+    assert "Traceback" not in err
+    for pattern in patterns:
+        assert pattern in lines[0], lines[0]
+    return lines[0]
+
+
+@pytest.fixture(scope="module")
+def default_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("default") / "out"
+    rc = main(["run", "--out", str(out), *SMALL])
+    return rc, out
+
+
+def test_default_run_writes_consistent_outputs(default_run):
+    rc, out = default_run
+    assert rc == 0
+    assert sorted(p.name for p in out.iterdir()) == [
+        "area.csv",
+        "frames",
+        "fronts.geojson",
+        "phi",
+        "phi.pvd",
+        "phi_final.vti",
+    ]
+    rows = read_area(out / "area.csv")
+    assert len(rows) == 3
+    assert [r["time_s"] for r in rows] == [0, 86400, 172800]
+    areas = [r["area_m2"] for r in rows]
+    assert areas[0] > 0 and np.all(np.diff(areas) > 0)  # growing
+    assert rows[-1]["area_km2"] == pytest.approx(areas[-1] / 1e6, rel=1e-6)
+    assert 0 < rows[-1]["percent_of_lake"] < 100
+
+    frames = sorted((out / "frames").iterdir())
+    assert [f.name for f in frames] == ["frame_0000.png", "frame_0001.png", "frame_0002.png"]
+    assert iio.imread(frames[0]).shape[:2] == (240, 320)
+
+    doc = json.loads((out / "fronts.geojson").read_text())
+    assert doc["type"] == "FeatureCollection" and len(doc["features"]) == 3
+    for feature, row in zip(doc["features"], rows, strict=True):
+        assert feature["properties"]["time_s"] == row["time_s"]
+        assert feature["properties"]["time"][:7] in ("2021-05", "2021-06")
+        assert feature["geometry"]["type"] in ("Polygon", "MultiPolygon")
+        coords = np.concatenate(
+            [np.array(r) for p in feature["geometry"]["coordinates"] for r in p]
+            if feature["geometry"]["type"] == "MultiPolygon"
+            else [np.array(r) for r in feature["geometry"]["coordinates"]]
+        )
+        lo_lon, lo_lat, hi_lon, hi_lat = TAIHU_BOUNDS
+        assert lo_lon <= coords[:, 0].min() and coords[:, 0].max() <= hi_lon
+        assert lo_lat <= coords[:, 1].min() and coords[:, 1].max() <= hi_lat
+
+    entries = ET.parse(out / "phi.pvd").getroot().findall("./Collection/DataSet")
+    assert [float(e.get("timestep")) for e in entries] == [0, 86400, 172800]
+    assert all((out / e.get("file")).is_file() for e in entries)
+    final = pv.read(out / "phi_final.vti")
+    assert final.dimensions[2] == 1 and max(final.dimensions[:2]) == 120
+    assert "phi" in final.point_data and "solid" in final.point_data
+    assert not [p for p in out.rglob(".*")]  # no temporary leftovers
+
+
+def test_default_run_area_matches_the_polygons(default_run):
+    from app.export import ring_area
+
+    _, out = default_run
+    doc = json.loads((out / "fronts.geojson").read_text())
+    feature = doc["features"][-1]
+    parts = feature["geometry"]["coordinates"]
+    parts = parts if feature["geometry"]["type"] == "MultiPolygon" else [parts]
+    lat = np.radians(31.2)  # a rough lon/lat -> km^2 check of the area column
+    km2 = sum(sum(ring_area(np.array(r)) for r in p) for p in parts) * (111.32**2) * np.cos(lat)
+    assert km2 == pytest.approx(feature["properties"]["area_km2"], rel=0.05)
+
+
+def test_no_arguments_runs_the_default_into_bloomfront_out(tmp_path, monkeypatch, capsys):
+    small = (
+        app.scenario.DEFAULT_TOML.replace("cells = 300", "cells = 80")
+        .replace("frames = 49", "frames = 2")
+        .replace('size = "1280x960"', 'size = "160x120"')
+    )
+    monkeypatch.setattr(app.scenario, "DEFAULT_TOML", small)
+    monkeypatch.chdir(tmp_path)
+    assert main([]) == 0
+    out, _ = capsys.readouterr()
+    assert "bloomfront-out" in out and "wrote" in out
+    assert len(read_area(tmp_path / "bloomfront-out" / "area.csv")) == 2
+
+
+def test_options_on_an_outline_file(tmp_path, capsys):
+    lake = square_lake(tmp_path / "square.geojson")
+    out = tmp_path / "out"
+    rc = main(
+        [
+            "run",
+            "--out",
+            str(out),
+            "--lake",
+            str(lake),
+            "--cells",
+            "40",
+            "--frames",
+            "4",
+            "--duration",
+            "6 h",
+            "--size",
+            "160x120",
+            "--movie",
+            str(tmp_path / "bloom.gif"),
+            "--quiet",
+        ]
+    )
+    assert rc == 0, capsys.readouterr().err
+    stdout, stderr = capsys.readouterr()
+    assert stderr == ""  # --quiet: no progress bar
+    assert str(out) in stdout
+    rows = read_area(out / "area.csv")
+    assert [r["time_s"] for r in rows] == [0, 7200, 14400, 21600]
+    assert len(list((out / "frames").iterdir())) == 4
+    assert iio.imread(out / "frames" / "frame_0003.png").shape[:2] == (120, 160)
+    assert (tmp_path / "bloom.gif").stat().st_size > 0
+    assert max(pv.read(out / "phi_final.vti").dimensions[:2]) == 40
+    feature = json.loads((out / "fronts.geojson").read_text())["features"][0]
+    assert feature["geometry"]["type"] == "Polygon"  # the one automatic seed
+
+
+def test_lake_at_option(tmp_path):
+    out = tmp_path / "out"
+    rc = main(
+        [
+            "--out",
+            str(out),
+            "--lake-at",
+            "120.2,31.2",
+            "--cells",
+            "60",
+            "--frames",
+            "2",
+            "--size",
+            "64x48",
+            "--duration",
+            "1 h",
+            "--quiet",
+        ]
+    )
+    assert rc == 0
+    assert len(read_area(out / "area.csv")) == 2
+
+
+def test_view_hands_the_case_to_the_viewer(monkeypatch, tmp_path):
+    import app.viewer
+
+    seen = []
+    monkeypatch.setenv("DISPLAY", ":99")
+    monkeypatch.setattr(app.viewer, "view", seen.append)
+    lake = square_lake(tmp_path / "square.geojson")
+    assert main(["view", "--lake", str(lake), "--cells", "32", "--duration", "1 h"]) == 0
+    (case,) = seen
+    assert case.output_times[-1] == 3600
+    assert case.simulation.time == 0
+
+
+# -- bad input: one line, non-zero, nothing written ----------------------------------------
+
+SEED_ON_LAND = """
+duration = "1 h"
+[lake]
+lake_at = [120.2, 31.2]
+[grid]
+cells = 60
+[[seeds]]
+lon = 120.6
+lat = 31.5
+"""
+
+
+@pytest.mark.parametrize(
+    ("scenario", "args", "patterns"),
+    [
+        (None, ["nope.toml"], ["scenario file", "nope.toml", "not found"]),
+        ("duration = [\n", [], ["not valid TOML"]),
+        ('durration = "1 h"\n', [], ["unknown key 'durration'", "did you mean 'duration'?"]),
+        (
+            'duration = "1 h"\n[lake]\nlake_at = [120.2, 31.2]\n[growth]\nspeed = "1 m/fortnight"',
+            [],
+            ["growth.speed = '1 m/fortnight'", "unknown speed unit", "m/s"],
+        ),
+        (SEED_ON_LAND, [], ["seed 1 (lon 120.6000, lat 31.5000) is on land", "nearest water"]),
+        (None, ["--duration", "2 fortnights"], ["--duration", "unknown time unit 'fortnights'"]),
+        (None, ["--size", "big"], ["--size = 'big' is not a frame size"]),
+        (None, ["--lake-at", "here"], ["--lake-at 'here' is not LON,LAT"]),
+        (None, ["--lake-at", "0,0"], ["lake_at"]),
+        (None, ["--lake", "missing.geojson"], ["missing.geojson"]),
+        (None, ["--frames", "1"], ["--frames 1 must be 2 or more"]),
+        (None, ["--bogus"], ["unrecognized arguments: --bogus"]),
+    ],
+)
+def test_bad_input(tmp_path, monkeypatch, capsys, scenario, args, patterns):
+    monkeypatch.chdir(tmp_path)
+    if scenario is not None:
+        (tmp_path / "s.toml").write_text(scenario)
+        args = ["s.toml", *args]
+    rc = main(["run", *args, "--out", "out", "--quiet"])
+    assert_one_line_error(capsys, rc, *patterns)
+    assert not (tmp_path / "out").exists()
+
+
+def test_unwritable_output_folder(tmp_path, capsys):
+    blocker = tmp_path / "file.txt"
+    blocker.write_text("not a folder")
+    rc = main(["run", "--out", str(blocker / "out"), *SMALL])
+    line = assert_one_line_error(capsys, rc, "cannot write", "file.txt")
+    assert "choose a folder you can write to" in line
+    assert blocker.read_text() == "not a folder"
+
+
+def test_failure_midway_leaves_nothing(tmp_path, monkeypatch, capsys):
+    import app.export
+
+    def broken(*args, **kwargs):
+        raise OSError(28, "No space left on device", str(tmp_path / "out" / "fronts.geojson"))
+
+    monkeypatch.setattr(app.export, "write_geojson", broken)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "area.csv").write_text("old results\n")
+    rc = main(
+        [
+            "run",
+            "--out",
+            str(out),
+            "--cells",
+            "40",
+            "--frames",
+            "2",
+            "--size",
+            "64x48",
+            "--quiet",
+            "--lake",
+            str(square_lake(tmp_path / "sq.geojson")),
+        ]
+    )
+    assert_one_line_error(capsys, rc, "No space left on device")
+    assert sorted(p.name for p in out.iterdir()) == ["area.csv"]
+    assert (out / "area.csv").read_text() == "old results\n"
+
+
+def test_view_without_display_suggests_run(monkeypatch, capsys):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    rc = main(["view"])
+    line = assert_one_line_error(capsys, rc, "display")
+    assert "bloomfront run" in line
+
+
+def test_help_and_version(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0
+    assert capsys.readouterr().out.startswith("bloomfront ")
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    assert "--lake-at LON,LAT" in capsys.readouterr().out

@@ -52,9 +52,15 @@ def signed_distance(inside: np.ndarray, spacing: float | Sequence[float]) -> np.
         return np.full(arr.shape, np.inf)
     out_d = ndimage.distance_transform_edt(~arr, sampling=sampling)
     in_d = ndimage.distance_transform_edt(arr, sampling=sampling)
-    # Points next to the edge are dx/2 (or dy/2) from it: shift by half the spacing.
+    # Far away: the distance to the nearest point across the edge, less half a cell.
     half = 0.5 * min(dx, dy)
-    return np.where(arr, -(in_d - half), out_d - half)
+    far = np.where(arr, -(in_d - half), out_d - half)
+    # Near the edge (6 cells): the exact distance to the half-way edge, as reinitialize
+    # measures it on the +/-1 field.
+    width = 6.0 * max(dx, dy)
+    near = np.where(arr, -1.0, 1.0)
+    _reinit_all(near, dx, dy, width)
+    return np.where(np.abs(near) < width * (1 - 1e-9), near, far)
 
 
 def seeds_to_phi(
@@ -154,10 +160,15 @@ def reinitialize(
     w = float(width) * min(dx, dy)
     out = np.clip(arr.astype(dt), -w, w)
     out = as_float_array(out, "phi", dt)
-    work = np.empty_like(out)
-    tiles = _band.all_tiles(out.shape)
-    mask = np.ones(_band.tile_shape(out.shape), dtype=np.uint8)
-    none = np.zeros((1, 1), dtype=out.dtype)
-    reinit_tiles(out, work, tiles, mask, dx, dy, w, np.zeros((1, 1), dtype=np.uint8),
-                 none, none, True, False)
+    _reinit_all(out, dx, dy, w)
     return out
+
+
+def _reinit_all(phi: np.ndarray, dx: float, dy: float, width: float) -> None:
+    """Reinitialise ``phi`` in place on the whole grid, clamped to +/- ``width`` metres."""
+    work = np.empty_like(phi)
+    tiles = _band.all_tiles(phi.shape)
+    mask = np.ones(_band.tile_shape(phi.shape), dtype=np.uint8)
+    none = np.zeros((1, 1), dtype=phi.dtype)
+    reinit_tiles(phi, work, tiles, mask, dx, dy, width, np.zeros((1, 1), dtype=np.uint8),
+                 none, none, True, False)

@@ -60,6 +60,9 @@ class Simulation:
     scheme : {"cubic", "bilinear"}, optional
         Interpolation of the backtrace: Catmull-Rom bicubic (default) or the paper's
         bilinear, kept for comparison.
+    max_dt : float, optional
+        Longest step in seconds (for example the time resolution of a drift callable that
+        may be still at times); by default unlimited.
 
     Raises
     ------
@@ -76,6 +79,7 @@ class Simulation:
         cfl: float = 0.9,
         reinit_every: int = 4,
         scheme: Scheme = "cubic",
+        max_dt: float | None = None,
     ) -> None:
         if not isinstance(domain, Domain):
             raise SolverError(f"domain must be a solver.Domain, got {type(domain).__name__}")
@@ -100,6 +104,11 @@ class Simulation:
         if scheme not in SCHEMES:
             raise SolverError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
         self.scheme = scheme
+        if max_dt is None:
+            max_dt = np.inf
+        elif not (isinstance(max_dt, int | float) and np.isfinite(max_dt) and max_dt > 0):
+            raise SolverError(f"max_dt must be a number of seconds > 0, got {max_dt!r}")
+        self.max_dt = float(max_dt)
         self._growth, self._g_uniform = check_field(growth, "growth", shape, self.dtype)
         self._gmax = float(np.abs(self._growth).max())
         self._drift_fn: Callable[[float], tuple] | None = None
@@ -180,12 +189,43 @@ class Simulation:
             return float(np.hypot(ux[0, 0], uy[0, 0]))
         return float(np.sqrt((ux.astype(float) ** 2 + uy.astype(float) ** 2).max()))
 
-    def stable_dt(self) -> float:
-        """Return the CFL-limited step at the current time (inf when nothing moves)."""
-        speed = self._gmax + self._max_speed(self._drift_at(self.time))
-        if speed <= 0.0:
-            return np.inf
-        return self.cfl * self._h / speed
+    def _speed(self, t: float) -> float:
+        return self._gmax + self._max_speed(self._drift_at(t))
+
+    def stable_dt(self, limit: float = np.inf) -> float:
+        """Return the CFL-limited step from the current time, at most ``limit`` seconds.
+
+        A callable drift is sampled at the start, middle and end of the step, and the step
+        shortened until the Courant number holds at all three. When nothing moves, the
+        step is ``limit`` (or ``max_dt``, or one hour).
+
+        Parameters
+        ----------
+        limit : float, optional
+            Longest step wanted, in seconds.
+
+        Returns
+        -------
+        float
+            The step in seconds.
+        """
+        t = self.time
+        dt = min(limit, self.max_dt)
+        if self._drift_fn is None:
+            speed = self._speed(t)
+            return min(dt, self.cfl * self._h / speed) if speed > 0 else min(dt, 3600.0)
+        if not np.isfinite(dt):
+            speed = self._speed(t)
+            dt = self.cfl * self._h / speed if speed > 0 else 3600.0
+        for _ in range(50):
+            speed = max(self._speed(t), self._speed(t + 0.5 * dt), self._speed(t + dt))
+            if speed <= 0:
+                break
+            cand = self.cfl * self._h / speed
+            if cand >= dt * (1.0 - 1e-9):
+                break
+            dt = cand
+        return dt
 
     def step(self, dt: float | None = None) -> float:
         """Advance one step and return the dt taken.
@@ -193,8 +233,7 @@ class Simulation:
         Parameters
         ----------
         dt : float, optional
-            Step in seconds (> 0); by default the CFL-limited step, or one hour when
-            nothing moves.
+            Step in seconds (> 0); by default :meth:`stable_dt`.
 
         Returns
         -------
@@ -203,8 +242,6 @@ class Simulation:
         """
         if dt is None:
             dt = self.stable_dt()
-            if not np.isfinite(dt):
-                dt = 3600.0
         elif not (np.isfinite(dt) and dt > 0):
             raise SolverError(f"dt must be a finite number of seconds > 0, got {dt!r}")
         dt = float(dt)
@@ -262,7 +299,7 @@ class Simulation:
         end = self.time + float(duration)
         n = 0
         while end - self.time > 1e-9 * max(1.0, abs(end)):
-            dt = min(self.stable_dt(), end - self.time)
+            dt = self.stable_dt(end - self.time)
             self._step(dt)
             n += 1
             if end - self.time <= 1e-9 * max(1.0, abs(end)):

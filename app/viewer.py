@@ -1,0 +1,362 @@
+"""The interactive viewer: play, step and scrub through a simulation in a window.
+
+Keys: ``space`` plays and pauses, ``Right`` / ``Left`` step forward and back through the
+output times, ``Home`` / ``End`` jump to the first and the last computed one, ``t`` and
+``o`` switch to the top and the oblique camera, ``s`` saves a screenshot into the working
+folder, ``q`` closes the window. A slider scrubs through time; a chart plots the covered
+area over time as it is computed.
+
+What a key does is decided by :class:`Player`, which knows nothing of windows: it advances
+the simulation to each output time once, keeps a copy of phi there, and hands back cached
+states when the user steps back. :class:`Viewer` draws the player's current state into a
+:class:`~app.scene.Scene` (actors updated in place) and wires the keys, the slider and a
+VTK repeating timer to it. :func:`view` opens the window.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import sys
+from datetime import timedelta
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import imageio.v3 as iio
+import numpy as np
+import pyvista as pv
+
+from app.errors import DisplayError
+from app.frames import _partial
+from app.scene import Scene
+
+if TYPE_CHECKING:
+    from app.case import Case
+
+__all__ = ["KEYS", "Player", "Viewer", "check_display", "view"]
+
+#: Key (VTK key symbol) -> what it does, as shown in the window's help line.
+KEYS = {
+    "space": "play / pause",
+    "Right": "step forward",
+    "Left": "step back",
+    "Home": "first",
+    "End": "last computed",
+    "t": "top view",
+    "o": "oblique view",
+    "s": "screenshot",
+}
+HELP = "space play/pause   Left/Right step   t/o camera   s screenshot   q quit"
+PLAY_INTERVAL_MS = 250
+CHART_RGB = (0.10, 0.30, 0.36)
+
+
+class Player:
+    """The viewer's state: which output time is shown, whether it plays, the cached states.
+
+    Parameters
+    ----------
+    case : Case
+        The case; its simulation is advanced, output time by output time, as the user
+        moves forward, never backward.
+
+    Attributes
+    ----------
+    index : int
+        Index into ``times`` of the state shown.
+    playing : bool
+        Whether the timer moves forward.
+    times : numpy.ndarray
+        The case's output times, in seconds.
+    """
+
+    def __init__(self, case: Case) -> None:
+        self.case = case
+        self.times = np.asarray(case.output_times, dtype=float)
+        if self.times.ndim != 1 or self.times.size == 0:
+            raise ValueError("case.output_times must be a non-empty 1D array of seconds")
+        self._phi: list[np.ndarray] = []
+        self._area: list[float] = []
+        self.index = 0
+        self.playing = False
+        self._compute(0)
+
+    @property
+    def last(self) -> int:
+        """Index of the last output time."""
+        return self.times.size - 1
+
+    @property
+    def computed(self) -> int:
+        """How many output times have been computed (and are cached)."""
+        return len(self._phi)
+
+    def _compute(self, index: int) -> None:
+        sim = self.case.simulation
+        while self.computed <= index:
+            target = self.times[self.computed]
+            if target > sim.time:
+                sim.advance(float(target - sim.time))
+            self._phi.append(np.array(sim.phi, dtype=float, copy=True))
+            self._area.append(float(sim.covered_area()))
+
+    def state(self) -> tuple[np.ndarray, float, float]:
+        """Return the shown state: phi (ny, nx), time in seconds, covered area in m^2."""
+        return self._phi[self.index], float(self.times[self.index]), self._area[self.index]
+
+    def areas(self) -> tuple[np.ndarray, np.ndarray]:
+        """Return the computed output times (s) and their covered areas (m^2)."""
+        return self.times[: self.computed], np.array(self._area)
+
+    def go(self, index: int) -> bool:
+        """Show output time ``index`` (clamped), computing up to it; return whether it changed."""
+        index = int(np.clip(index, 0, self.last))
+        self._compute(index)
+        changed = index != self.index
+        self.index = index
+        return changed
+
+    def step(self, delta: int) -> bool:
+        """Move ``delta`` output times forward (negative: back); return whether it moved."""
+        return self.go(self.index + delta)
+
+    def seek(self, time: float) -> bool:
+        """Show the output time nearest ``time`` seconds; return whether it changed."""
+        return self.go(int(np.argmin(np.abs(self.times - float(time)))))
+
+    def toggle(self) -> None:
+        """Play or pause; playing from the last output time starts again from the first."""
+        self.playing = not self.playing
+        if self.playing and self.index == self.last:
+            self.index = 0
+
+    def tick(self) -> bool:
+        """Advance one output time while playing (the timer's job); stop at the end.
+
+        Returns
+        -------
+        bool
+            Whether the shown state changed.
+        """
+        if not self.playing:
+            return False
+        moved = self.step(1)
+        if self.index == self.last:
+            self.playing = False
+        return moved
+
+    def press(self, key: str) -> bool:
+        """Apply the state part of a key press (see :data:`KEYS`); return whether it changed.
+
+        Camera and screenshot keys leave the state alone and return False.
+        """
+        if key == "space":
+            before = self.index
+            self.toggle()
+            return self.index != before or self.playing
+        if key == "Right":
+            return self.step(1)
+        if key == "Left":
+            return self.step(-1)
+        if key == "Home":
+            return self.go(0)
+        if key == "End":
+            return self.go(self.computed - 1)
+        return False
+
+
+def _slug(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9]+", "-", name).strip("-").lower() or "bloom"
+
+
+class Viewer:
+    """A :class:`Player` drawn in a :class:`~app.scene.Scene`, with keys, slider and chart.
+
+    Parameters
+    ----------
+    case : Case
+        What to show.
+    off_screen : bool, optional
+        Build it without a window (for tests); :func:`view` uses False.
+    screenshot_dir : str or pathlib.Path, optional
+        Where ``s`` saves screenshots; the working folder by default.
+
+    Attributes
+    ----------
+    player : Player
+        The state.
+    scene : Scene
+        The picture.
+    """
+
+    def __init__(
+        self,
+        case: Case,
+        *,
+        off_screen: bool = False,
+        screenshot_dir: str | Path | None = None,
+    ) -> None:
+        self.case = case
+        self.player = Player(case)
+        self.screenshot_dir = Path.cwd() if screenshot_dir is None else Path(screenshot_dir)
+        self.scene = Scene(case, off_screen=off_screen)
+        self.plotter = self.scene.plotter
+        self._timer_id: int | None = None
+        self._add_chart()
+        self._add_slider()
+        size = case.render.size
+        helper = self.plotter.add_text(
+            HELP, position=(0.015, 0.015), viewport=True, color=(0.1, 0.1, 0.12), name="help"
+        )
+        helper.prop.font_size = max(8, int(round(size[1] / 60)))
+        for key in KEYS:
+            self.plotter.add_key_event(key, lambda key=key: self.press(key))
+        self.refresh()
+
+    # -- widgets ------------------------------------------------------------------------
+
+    def _add_chart(self) -> None:
+        hours = self.player.times / 3600.0
+        chart = pv.Chart2D(
+            size=(0.32, 0.28), loc=(0.66, 0.03), x_label="time (h)", y_label="bloom (km\u00b2)"
+        )
+        chart.background_color = (1.0, 1.0, 1.0, 0.7)
+        font = max(7, int(round(self.case.render.size[1] / 48)))
+        for axis in (chart.x_axis, chart.y_axis):
+            axis.label_size = font
+            axis.tick_label_size = font
+        chart.x_range = [float(hours[0]), float(max(hours[-1], hours[0] + 1e-6))]
+        self._line = chart.line([0.0], [0.0], color=CHART_RGB, width=2.0)
+        self._marker = chart.scatter([0.0], [0.0], color=CHART_RGB, size=8, style="o")
+        self.chart = chart
+        self.plotter.add_chart(chart)
+
+    def _add_slider(self) -> None:
+        hours = self.player.times / 3600.0
+        self.slider = self.plotter.add_slider_widget(
+            self._on_slider,
+            [float(hours[0]), float(max(hours[-1], hours[0] + 1e-6))],
+            value=float(hours[0]),
+            title="time (h)",
+            pointa=(0.58, 0.9),
+            pointb=(0.97, 0.9),
+            style="modern",
+            interaction_event="always",
+            fmt="%.1f",
+            title_height=0.025,
+            tube_width=0.004,
+            slider_width=0.02,
+        )
+
+    def _on_slider(self, hours: float) -> None:
+        if self.player.seek(hours * 3600.0):
+            self.refresh()
+
+    # -- actions ------------------------------------------------------------------------
+
+    def refresh(self) -> None:
+        """Draw the player's current state: scene, chart, slider (all in place)."""
+        phi, time, area = self.player.state()
+        self.scene.update(phi=phi, time=time, area_m2=area)
+        times, areas = self.player.areas()
+        hours, km2 = times / 3600.0, areas / 1e6
+        self._line.update(hours, km2)
+        self._marker.update([time / 3600.0], [area / 1e6])
+        top = float(km2.max()) if km2.size else 0.0
+        self.chart.y_range = [0.0, top * 1.15 if top > 0 else 1.0]
+        self.slider.GetRepresentation().SetValue(time / 3600.0)
+        self.plotter.render()
+
+    def press(self, key: str) -> None:
+        """Do what ``key`` does (see :data:`KEYS`), as a key press in the window would."""
+        if key == "t" or key == "o":
+            self.scene.set_camera("top" if key == "t" else "oblique")
+            self.plotter.render()
+            return
+        if key == "s":
+            print(f"screenshot saved to {self.save_screenshot()}", flush=True)
+            return
+        changed = self.player.press(key)
+        if key == "space":
+            self._sync_timer()
+        if changed:
+            self.refresh()
+
+    def tick(self) -> None:
+        """One timer tick: step forward while playing."""
+        if self.player.tick():
+            self.refresh()
+        if not self.player.playing:
+            self._sync_timer()
+
+    def _sync_timer(self) -> None:
+        iren = self.plotter.iren
+        if iren is None or self.plotter.off_screen:
+            return
+        if self.player.playing and self._timer_id is None:
+            self._timer_id = iren.create_timer(PLAY_INTERVAL_MS, repeating=True)
+        elif not self.player.playing and self._timer_id is not None:
+            iren.destroy_timer(self._timer_id)
+            self._timer_id = None
+
+    def save_screenshot(self) -> Path:
+        """Save the window's picture as a PNG in :attr:`screenshot_dir`; return its path."""
+        when = self.case.start + timedelta(seconds=float(self.player.state()[1]))
+        stem = f"bloomfront-{_slug(self.case.name)}-{when:%Y%m%d-%H%M}"
+        path = self.screenshot_dir / f"{stem}.png"
+        n = 1
+        while path.exists():
+            path = self.screenshot_dir / f"{stem}-{n}.png"
+            n += 1
+        tmp = _partial(path)
+        try:
+            iio.imwrite(tmp, self.scene.screenshot(), extension=".png")
+            os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
+        return path
+
+    def show(self) -> None:
+        """Open the window and run until it is closed."""
+        iren = self.plotter.iren
+        if iren is not None:
+            iren.add_observer("TimerEvent", lambda *_: self.tick())
+        try:
+            self.plotter.show(title=f"bloomfront: {self.case.name}")
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        """Close the window and release the scene."""
+        self.scene.close()
+
+
+def check_display() -> None:
+    """Raise :class:`~app.errors.DisplayError` when no window can be opened.
+
+    On Linux and the BSDs a window needs an X display (the ``DISPLAY`` variable).
+    """
+    if sys.platform.startswith(("linux", "freebsd", "openbsd", "netbsd")) and not os.environ.get(
+        "DISPLAY"
+    ):
+        raise DisplayError(
+            "no display for the viewer: DISPLAY is not set (no X server, e.g. over ssh "
+            "without -X); use `bloomfront run` to write frames and a movie instead"
+        )
+
+
+def view(case: Case) -> None:
+    """Open the interactive viewer on ``case`` and return when its window is closed.
+
+    Parameters
+    ----------
+    case : Case
+        What to show; its simulation is advanced as the user moves forward in time.
+
+    Raises
+    ------
+    DisplayError
+        When there is no display to open a window on (checked before any window opens).
+    """
+    check_display()
+    Viewer(case).show()

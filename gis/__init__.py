@@ -10,17 +10,34 @@ from __future__ import annotations
 
 from ._errors import GISError
 from ._gshhg import lake_at
+from .bloom import bloom_index, read_bloom_map
+from .image import (
+    GeoImage,
+    read_image,
+    sample_image,
+    segment_water,
+    voxelize_geoimage,
+    voxelize_image,
+)
 from .outline import Outline, Polygon, read_outline
 from .projection import Projection, geodesic_area
 from .rasterize import rasterize
 
 __all__ = [
     "GISError",
+    "GeoImage",
     "Outline",
     "Polygon",
     "Projection",
+    "bloom_index",
     "geodesic_area",
     "lake_at",
     "rasterize",
+    "read_bloom_map",
+    "read_image",
     "read_outline",
+    "sample_image",
+    "segment_water",
+    "voxelize_geoimage",
+    "voxelize_image",
 ]

@@ -1,0 +1,215 @@
+"""Observed blooms (beyond the paper): a satellite bloom map -> a bloom mask on the lake grid.
+
+The app turns the mask into the starting level set with ``solver.signed_distance``. A map
+can be a vector outline of the bloom (GeoJSON / Shapefile), a georeferenced mask image
+(non-zero = bloom), or an index image: one band of index values (NDVI, FAI, ...) or a
+colour-mapped picture of one (viridis by default, as matplotlib draws it), cut at a
+threshold. In the Gaofen-1 NDVI picture of Taihu the bright green-yellow streaks are the
+bloom, dark blue / purple is clear water, and white is land.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+
+from ._errors import GISError
+from .image import GeoImage, _cells, _grid_points, _sample, patch_average, read_image
+from .outline import read_outline
+from .projection import Projection
+from .rasterize import project_rings, water_fraction
+
+__all__ = ["DEFAULT_COLOUR_THRESHOLD", "bloom_index", "bloom_pixels", "read_bloom_map"]
+
+#: Default cut on the colour-mapped index (0 = the map's low end, 1 = its high end): 0.6 is
+#: where viridis turns from teal to green, so "green to yellow" is bloom.
+DEFAULT_COLOUR_THRESHOLD = 0.6
+#: RGB distance (0..255 units) beyond which a pixel is not a colour of the map (land, text).
+_COLOUR_TOLERANCE = 12.0
+
+
+@lru_cache(maxsize=8)
+def _lut(colormap: str) -> np.ndarray:
+    import matplotlib
+
+    try:
+        cmap = matplotlib.colormaps[colormap]
+    except KeyError:
+        raise GISError(
+            f"colormap={colormap!r} is not a matplotlib colormap; give the one the bloom "
+            "picture was drawn with, e.g. 'viridis'"
+        ) from None
+    return (cmap(np.linspace(0.0, 1.0, 256))[:, :3] * 255.0).astype(np.float32)
+
+
+def bloom_index(image: Any, colormap: str = "viridis") -> np.ndarray:
+    """Recover the index from a colour-mapped picture (the inverse of the colormap).
+
+    Parameters
+    ----------
+    image : array_like or GeoImage
+        (H, W, 3) RGB picture of an index drawn with ``colormap``.
+    colormap : str
+        A matplotlib colormap name (default ``"viridis"``).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64 (H, W): the index scaled to 0..1 along the colormap; NaN on pixels that
+        are not a colour of the colormap (land, background, labels).
+    """
+    rgb = image.pixels if isinstance(image, GeoImage) else np.asarray(image)
+    if rgb.ndim != 3 or rgb.shape[2] < 3:
+        raise GISError(f"bloom_index needs an (H, W, 3) RGB picture, not shape {rgb.shape}")
+    from scipy.spatial import cKDTree
+
+    flat = np.clip(np.asarray(rgb[:, :, :3], dtype=np.float64), 0, 255).reshape(-1, 3)
+    key = (np.rint(flat).astype(np.int64) * [65536, 256, 1]).sum(axis=1)
+    keys, inverse = np.unique(key, return_inverse=True)
+    colours = np.column_stack([keys // 65536, (keys // 256) % 256, keys % 256])
+    dist, idx = cKDTree(_lut(colormap)).query(colours.astype(np.float32))
+    value = np.where(dist <= _COLOUR_TOLERANCE, idx / 255.0, np.nan)
+    return value[inverse.ravel()].reshape(rgb.shape[:2])
+
+
+def bloom_pixels(
+    image: Any, threshold: float | None = None, colormap: str | None = "viridis"
+) -> np.ndarray:
+    """Find the bloom in a bloom-map image, pixel by pixel.
+
+    Parameters
+    ----------
+    image : array_like or GeoImage
+        A bool mask (True = bloom); a one-band image (two values: the higher is bloom;
+        more: an index cut at ``threshold``); or an RGB picture of an index drawn with
+        ``colormap`` (with ``colormap=None``, a black/white mask picture).
+    threshold : float, optional
+        The cut: bloom where index >= threshold. Default: 0.6 of the colormap's range for
+        pictures (:data:`DEFAULT_COLOUR_THRESHOLD`), Otsu's threshold for one-band index
+        images.
+    colormap : str or None
+        The picture's colormap (default ``"viridis"``).
+
+    Returns
+    -------
+    numpy.ndarray
+        bool (H, W), True on bloom, in the image's orientation (row 0 at the top).
+    """
+    pixels = image.pixels if isinstance(image, GeoImage) else np.asarray(image)
+    if pixels.dtype == bool and pixels.ndim == 2:
+        return pixels.copy()
+    if pixels.ndim == 3 and pixels.shape[2] >= 3 and colormap is not None:
+        index = bloom_index(pixels, colormap)
+        cut = DEFAULT_COLOUR_THRESHOLD if threshold is None else float(threshold)
+        with np.errstate(invalid="ignore"):
+            return np.nan_to_num(index, nan=-np.inf) >= cut
+    band = pixels.mean(axis=2) if pixels.ndim == 3 else pixels.astype(np.float64)
+    finite = np.isfinite(band)
+    values = np.unique(band[finite])
+    if len(values) == 0:
+        raise GISError("the bloom map has no data (every pixel is NaN)")
+    if threshold is None:
+        if len(values) <= 2:
+            return finite & (band == values[-1]) & (len(values) == 2)
+        lo, hi = values[0], values[-1]
+        scaled = np.zeros(band.shape, np.uint8)
+        scaled[finite] = np.round((band[finite] - lo) / (hi - lo) * 255).astype(np.uint8)
+        t, _ = cv2.threshold(scaled[finite], 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+        threshold = lo + (t + 0.5) / 255 * (hi - lo)
+    with np.errstate(invalid="ignore"):
+        return finite & (band >= float(threshold))
+
+
+def read_bloom_map(
+    source: str | PathLike[str] | GeoImage | np.ndarray,
+    projection: Projection,
+    shape: tuple[int, int],
+    spacing: float | tuple[float, float],
+    origin: tuple[float, float],
+    *,
+    threshold: float | None = None,
+    colormap: str | None = "viridis",
+    crs: object = None,
+    world_file: str | PathLike[str] | None = None,
+    solid: np.ndarray | None = None,
+    supersample: int = 3,
+) -> np.ndarray:
+    """Read an observed bloom map onto the lake's grid: a bool mask (ny, nx) of the bloom.
+
+    A cell is bloom when at least half of it is bloom (``supersample**2`` samples per cell,
+    like :func:`gis.rasterize`). Feed the result to ``solver.signed_distance`` for phi0.
+
+    Parameters
+    ----------
+    source : path, GeoImage or numpy.ndarray
+        A GeoJSON / Shapefile outline of the bloom; a georeferenced image (PNG/JPEG with a
+        world file: a mask, a one-band index or a colour-mapped index picture); or an
+        image without georeference (array or file), laid over the whole grid.
+    projection : Projection
+        The grid's projection.
+    shape : tuple of int
+        ``(ny, nx)`` of the grid.
+    spacing : float or (float, float)
+        Cell size in metres.
+    origin : tuple of float
+        Centre of cell ``[0, 0]``.
+    threshold : float, optional
+        The index cut (see :func:`bloom_pixels`).
+    colormap : str or None
+        The colormap of an index picture (default ``"viridis"``; None for masks).
+    crs : int, str or pyproj.CRS, optional
+        The CRS of the image's world file or of the outline, e.g. ``"EPSG:32651"``.
+    world_file : path, optional
+        The image's world file, when not beside it with the usual name.
+    solid : numpy.ndarray, optional
+        The grid's ``solid``: bloom on land is dropped.
+    supersample : int
+        Samples per cell along each axis (default 3).
+
+    Returns
+    -------
+    numpy.ndarray
+        bool (ny, nx), True on bloom, row 0 south.
+
+    Raises
+    ------
+    GISError
+        On a missing or unreadable file, or a ``solid`` of the wrong shape.
+    """
+    ny, nx = shape
+    if solid is not None and np.shape(solid) != (ny, nx):
+        raise GISError(f"solid has shape {np.shape(solid)}, the grid is {(ny, nx)}")
+    image: GeoImage | None = None
+    if isinstance(source, GeoImage):
+        image = source
+    elif isinstance(source, np.ndarray):
+        image = GeoImage(source, source="bloom map array")
+    else:
+        path = Path(source)
+        if path.suffix.lower() in (".geojson", ".json", ".shp"):
+            outline = read_outline(path, crs=crs)
+            rings = project_rings(outline, projection)
+            sp = spacing if np.isscalar(spacing) else spacing[0]
+            bloom = water_fraction(rings, (ny, nx), float(sp), origin, supersample) >= 0.5
+            return bloom & ~solid if solid is not None else bloom
+        if not path.is_file():
+            raise GISError(
+                f"{path}: bloom map not found; give a GeoJSON/Shapefile of the bloom or a "
+                "georeferenced image (PNG + world file)"
+            )
+        image = read_image(path, crs=crs, world_file=world_file)
+    pixels = bloom_pixels(image, threshold, colormap)
+    if image.valid is not None:
+        pixels &= image.valid
+    if image.georeferenced:
+        col, row = _grid_points(projection, (ny, nx), spacing, origin, image, supersample)
+        samples = _sample(pixels, col, row, False)
+        bloom = _cells(samples, (ny, nx), supersample).mean(axis=2) >= 0.5
+    else:
+        bloom = np.ascontiguousarray((patch_average(pixels, (ny, nx)) >= 0.5)[::-1])
+    return bloom & ~np.asarray(solid, bool) if solid is not None else bloom

@@ -1,0 +1,368 @@
+"""gis image path (paper eqs. 1-3), georeferenced images and observed bloom maps."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pyproj
+import pytest
+
+import gis
+from gis import GISError
+from gis._scanline import fill_rows
+from gis.bloom import bloom_index, bloom_pixels, read_bloom_map
+from gis.image import (
+    GeoImage,
+    _grid_points,
+    patch_average,
+    read_image,
+    sample_image,
+    segment_water,
+    voxelize_geoimage,
+    voxelize_image,
+)
+
+GF = "taihu_bloom_ndvi_gf1_20210530.png"
+
+
+def iou(a, b):
+    return (a & b).sum() / (a | b).sum()
+
+
+def synthetic_lake(h=240, w=320, seed=0):
+    """A blue lake (ellipse) with a round island on noisy green-brown land, north up."""
+    rng = np.random.default_rng(seed)
+    rows, cols = np.mgrid[0:h, 0:w]
+    lake = ((cols - 0.55 * w) / (0.38 * w)) ** 2 + ((rows - 0.45 * h) / (0.36 * h)) ** 2 < 1
+    island = (cols - 0.45 * w) ** 2 + (rows - 0.40 * h) ** 2 < (0.08 * h) ** 2
+    water = lake & ~island
+    land_rgb = np.array([96, 140, 70]) + rng.normal(0, 12, (h, w, 3))
+    land_rgb[rows > 0.8 * h] = np.array([150, 120, 90]) + rng.normal(0, 12, (3,))
+    water_rgb = np.array([40, 80, 160]) + rng.normal(0, 10, (h, w, 3))
+    rgb = np.where(water[:, :, None], water_rgb, land_rgb)
+    return np.clip(rgb, 0, 255).astype(np.uint8), water
+
+
+@pytest.fixture(scope="module")
+def gf_image(shared_data):
+    return read_image(shared_data / GF, crs="EPSG:32651")
+
+
+@pytest.fixture(scope="module")
+def gf_water(gf_image):
+    return segment_water(gf_image)
+
+
+@pytest.fixture(scope="module")
+def gf_mask_outline(shared_data):
+    return gis.read_outline(shared_data / "taihu_watermask_gf.geojson")
+
+
+@pytest.fixture(scope="module")
+def gf_grid(gf_mask_outline):
+    projection = gis.Projection.for_outline(gf_mask_outline)
+    solid, spacing, origin = gis.rasterize(gf_mask_outline, projection, cells=400)
+    return solid, spacing, origin, projection
+
+
+# --- equations 2-3: the patch mapping ----------------------------------------------------
+
+
+def test_patch_average_image_finer_than_grid():
+    t = np.zeros((4, 6))
+    t[:2, :3] = 1  # top-left block of land
+    t[3, 5] = 1
+    f = patch_average(t, (2, 2))
+    assert f == pytest.approx(np.array([[1.0, 0.0], [0.0, 1 / 6]]))
+
+
+def test_patch_average_image_coarser_than_grid():
+    t = np.array([[1.0, 0.0], [0.0, 0.0]])
+    f = patch_average(t, (4, 6))  # each cell maps to one pixel
+    expected = np.kron(t, np.ones((2, 3)))
+    assert f == pytest.approx(expected)
+
+
+def test_patch_average_mixed_axes():
+    # rows: image coarser (2 -> 4); columns: image finer (8 -> 4)
+    t = np.zeros((2, 8))
+    t[0, :3] = 1
+    f = patch_average(t, (4, 4))
+    assert f[:2] == pytest.approx(np.array([[1.0, 0.5, 0, 0]] * 2))
+    assert f[2:] == pytest.approx(0.0)
+
+
+def test_patch_average_non_integer_ratio_covers_overlapping_pixels():
+    # 5 pixels onto 2 cells: cell 0 spans pixels 0..2.5 -> pixels 0,1,2; cell 1 -> 2,3,4
+    t = np.array([[1.0, 1.0, 0.0, 0.0, 0.0]])
+    f = patch_average(t, (1, 2))
+    assert f == pytest.approx(np.array([[2 / 3, 0.0]]))
+
+
+def test_voxelize_mask_threshold_and_row_zero_south():
+    water = np.zeros((10, 10), bool)
+    water[0:4, 2:6] = True  # top of the image = north
+    solid = voxelize_image(water, (5, 5))
+    assert solid.shape == (5, 5) and solid.dtype == bool
+    # image rows 0-3 -> top two image rows of cells -> grid rows 4 and 3 (north)
+    assert not solid[4, 1] and not solid[4, 2] and not solid[3, 1]
+    assert solid[:3].all()
+    # F = 0.5 exactly is solid (equation 3: V = 1 when F >= 0.5)
+    water2 = np.zeros((2, 2), bool)
+    water2[0, 0] = water2[1, 0] = True
+    assert voxelize_image(water2, (1, 1))[0, 0]
+    water2[0, 1] = True
+    assert not voxelize_image(water2, (1, 1))[0, 0]
+
+
+def test_voxelize_cells_longer_side():
+    water = np.ones((30, 60), bool)
+    water[:, :3] = False
+    assert voxelize_image(water, 20).shape == (10, 20)
+    assert voxelize_image(water.T.copy(), 20).shape == (20, 10)
+
+
+# --- equation 1: GrabCut on synthetic top views ---------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def synthetic():
+    return synthetic_lake()
+
+
+def test_segment_synthetic_lake(synthetic):
+    rgb, truth = synthetic
+    water = segment_water(rgb)
+    assert water.shape == truth.shape
+    assert iou(water, truth) > 0.97
+
+
+def test_voxelize_synthetic_lake_known_answer(synthetic):
+    rgb, truth = synthetic
+    solid = voxelize_image(rgb, (60, 80))
+    expected = (patch_average(~truth, (60, 80)) >= 0.5)[::-1]
+    assert (solid != expected).mean() < 0.01
+    # the island is solid, the middle of the water is not
+    assert solid[60 - 1 - int(0.40 * 60), int(0.45 * 80)]
+    assert not solid[60 - 1 - int(0.45 * 60), int(0.75 * 80)]
+
+
+@pytest.mark.parametrize("kind", ["rect", "seeds", "mask"])
+def test_segment_with_hints(synthetic, kind):
+    rgb, truth = synthetic
+    h, w = truth.shape
+    if kind == "rect":
+        hint = (int(0.15 * w), int(0.05 * h), int(0.8 * w), int(0.85 * h))
+    elif kind == "seeds":
+        hint = np.array([[0.75 * w, 0.45 * h], [0.3 * w, 0.6 * h]])
+    else:
+        rows, cols = np.mgrid[0:h, 0:w]
+        hint = ((cols - 0.55 * w) / (0.4 * w)) ** 2 + ((rows - 0.45 * h) / (0.4 * h)) ** 2 < 1
+    assert iou(segment_water(rgb, hint), truth) > 0.95
+
+
+def test_segment_seed_hint_on_a_crop_inside_the_lake():
+    # water all round the frame, an island in the middle: the automatic start takes the
+    # colour rare on the frame (the island) for water; one seed on the water fixes it
+    rng = np.random.default_rng(5)
+    rows, cols = np.mgrid[0:200, 0:200]
+    island = (cols - 100) ** 2 + (rows - 100) ** 2 < 50**2
+    rgb = np.where(island[:, :, None], [90, 140, 60], [40, 80, 160]) + rng.normal(
+        0, 10, (200, 200, 3)
+    )
+    rgb = np.clip(rgb, 0, 255).astype(np.uint8)
+    water = segment_water(rgb, hint=np.array([[10, 10]]))
+    assert iou(water, ~island) > 0.98
+
+
+def test_image_with_no_water():
+    with pytest.raises(GISError, match=r"image: no water found: the image is a single colour"):
+        segment_water(np.full((50, 60, 3), 255, np.uint8))
+    with pytest.raises(GISError, match=r"no water found"):
+        voxelize_image(np.zeros((20, 20), bool), 10)
+
+
+def test_bad_hint_and_cells(synthetic):
+    rgb, _ = synthetic
+    with pytest.raises(GISError, match=r"hint of shape \(3,\) not understood"):
+        segment_water(rgb, hint=(1, 2, 3))
+    with pytest.raises(GISError, match=r"hint seed points must be"):
+        segment_water(rgb, hint=np.array([[1000.0, 5.0]]))
+    with pytest.raises(GISError, match=r"cells='many' must be an integer"):
+        voxelize_image(rgb, "many")
+    with pytest.raises(GISError, match=r"not an image"):
+        segment_water(np.zeros((4, 4, 7)))
+
+
+# --- the real Gaofen-1 image -------------------------------------------------------------
+
+
+def test_read_georeferenced_image(gf_image):
+    assert gf_image.shape == (921, 749) and gf_image.pixels.shape == (921, 749, 3)
+    assert gf_image.georeferenced and gf_image.crs.to_epsg() == 32651
+    assert gf_image.transform[0] == pytest.approx(74.666222)
+    col, row = gf_image.pixel_of(np.array([204007.668]), np.array([3493708.086]))
+    assert col[0] == pytest.approx(0.0) and row[0] == pytest.approx(0.0)
+
+
+def test_gf_water_against_published_mask(shared_data, gf_image, gf_water, gf_mask_outline):
+    # the published mask, rasterized in the image's pixels through the .pgw
+    tr = pyproj.Transformer.from_crs(4326, 32651, always_xy=True)
+    rings = []
+    for ring in gf_mask_outline.rings:
+        x, y = tr.transform(ring[:, 0], ring[:, 1])
+        col, row = gf_image.pixel_of(np.asarray(x), np.asarray(y))
+        rings.append(np.column_stack([col, row]))
+    truth = fill_rows(rings, gf_image.shape).astype(bool)
+    assert iou(gf_water, truth) > 0.97
+    nonwhite = gf_image.pixels.min(axis=2) < 240
+    assert iou(gf_water, nonwhite) > 0.99  # bloom streaks are water, white is land
+
+
+def test_gf_voxelize_on_the_mask_grid(gf_image, gf_water, gf_grid):
+    solid, spacing, origin, projection = gf_grid
+    image_solid = voxelize_geoimage(
+        gf_image, projection, solid.shape, spacing, origin, water=gf_water
+    )
+    assert image_solid.shape == solid.shape
+    assert iou(~image_solid, ~solid) > 0.97
+
+
+def test_gf_voxelize_without_georeference(shared_data, gf_water):
+    img = read_image(shared_data / GF, world_file=False)
+    assert not img.georeferenced
+    solid = voxelize_image(gf_water, (92, 75))
+    assert solid.shape == (92, 75)
+    # the image's bottom row is the grid's row 0
+    expected = (patch_average(~gf_water, (92, 75)) >= 0.5)[::-1]
+    assert np.array_equal(solid, expected)
+
+
+def test_grid_points_interpolation_is_exact_enough(gf_image, gf_grid):
+    solid, spacing, origin, projection = gf_grid
+    col, row = _grid_points(projection, solid.shape, spacing, origin, gf_image, 1)
+    j, i = 123, 77
+    lon, lat = projection.inverse(origin[0] + i * spacing, origin[1] + j * spacing)
+    x, y = pyproj.Transformer.from_crs(4326, 32651, always_xy=True).transform(lon, lat)
+    c, r = gf_image.pixel_of(np.array([x]), np.array([y]))
+    assert col[j, i] == pytest.approx(c[0], abs=1e-4) and row[j, i] == pytest.approx(
+        r[0], abs=1e-4
+    )
+
+
+def test_sample_image_on_grid(gf_image, gf_grid):
+    solid, spacing, origin, projection = gf_grid
+    values, inside = sample_image(gf_image, projection, solid.shape, spacing, origin)
+    assert values.shape == (*solid.shape, 3) and inside.shape == solid.shape
+    nonwhite = values.min(axis=2) < 240
+    assert iou(nonwhite, ~solid) > 0.95
+    assert not inside[0, 0] or values[0, 0].min() >= 240
+
+
+def test_image_errors(tmp_path, shared_data):
+    with pytest.raises(GISError, match=r"nope\.png: image file not found"):
+        read_image(tmp_path / "nope.png")
+    (tmp_path / "bad.png").write_bytes(b"not png")
+    with pytest.raises(GISError, match=r"bad\.png: not an image OpenCV can read"):
+        read_image(tmp_path / "bad.png")
+    with pytest.raises(
+        GISError,
+        match=r"\.pgw: the world file's origin .* is not lon/lat.*"
+        r"crs=",
+    ):
+        read_image(shared_data / GF)
+    import shutil
+
+    shutil.copy(shared_data / GF, tmp_path / "x.png")
+    (tmp_path / "x.pgw").write_text("1\n2\n")
+    with pytest.raises(GISError, match=r"x\.pgw: not a world file"):
+        read_image(tmp_path / "x.png")
+    img = read_image(tmp_path / "x.png", world_file=False)
+    p = gis.Projection(120.2, 31.2)
+    with pytest.raises(GISError, match=r"has no georeference"):
+        voxelize_geoimage(img, p, (10, 10), 100.0, (0.0, 0.0))
+
+
+def test_image_lonlat_world_file(tmp_path):
+    # a small lon/lat-referenced picture: a water square in the middle of white land
+    rgb = np.full((100, 100, 3), 255, np.uint8)
+    rgb[25:75, 25:75] = (30, 60, 150)
+    import cv2
+
+    cv2.imwrite(str(tmp_path / "sq.png"), rgb[:, :, ::-1])
+    # 0.001 deg pixels, upper-left pixel centre at (120.0, 31.1)
+    (tmp_path / "sq.pgw").write_text("0.001\n0\n0\n-0.001\n120.0\n31.1\n")
+    img = read_image(tmp_path / "sq.png")
+    assert img.crs is None and img.georeferenced
+    p = gis.Projection(120.0495, 31.0505)
+    solid = voxelize_geoimage(img, p, (60, 60), 200.0, (-5900.0, -5900.0))
+    water_area = (~solid).sum() * 200.0**2
+    expected = 0.05 * 0.05 * 111_000 * 95_300
+    assert water_area == pytest.approx(expected, rel=0.05)
+
+
+# --- observed blooms ------------------------------------------------------------------------
+
+
+def test_bloom_index_inverts_viridis():
+    import matplotlib
+
+    lut = (matplotlib.colormaps["viridis"](np.linspace(0, 1, 11))[:, :3] * 255).round()
+    pic = np.vstack([lut, [[255, 255, 255]]]).astype(np.uint8)[None]
+    index = bloom_index(pic)
+    assert index[0, :11] == pytest.approx(np.linspace(0, 1, 11), abs=0.01)
+    assert np.isnan(index[0, 11])  # white: not a colour of the map
+    assert bloom_pixels(pic).tolist() == [[False] * 6 + [True] * 5 + [False]]
+    assert bloom_pixels(pic, threshold=0.85).sum() == 2
+
+
+def test_bloom_pixels_masks_and_bands():
+    mask = np.zeros((4, 4), np.uint8)
+    mask[1:3, 1:3] = 255
+    assert bloom_pixels(mask).sum() == 4
+    band = np.linspace(-0.2, 0.3, 16).reshape(4, 4)
+    assert bloom_pixels(band, threshold=0.0).sum() == (band >= 0).sum()
+    band2 = np.r_[np.full(10, -0.1), np.full(6, 0.2)].reshape(4, 4) + np.linspace(
+        0, 0.01, 16
+    ).reshape(4, 4)
+    assert bloom_pixels(band2).sum() == 6  # Otsu
+
+
+def test_gf_bloom_map_on_the_lake_grid(shared_data, gf_grid):
+    solid, spacing, origin, projection = gf_grid
+    bloom = read_bloom_map(
+        shared_data / GF, projection, solid.shape, spacing, origin, crs="EPSG:32651", solid=solid
+    )
+    assert bloom.shape == solid.shape and bloom.dtype == bool
+    assert not (bloom & solid).any()
+    share = bloom.sum() / (~solid).sum()
+    assert 0.05 < share < 0.3
+    # the bloom is in the north-west (Zhushan / Meiliang bays), not the south-east
+    ny, nx = solid.shape
+    nw = bloom[ny // 2 :, : nx // 2].sum()
+    se = bloom[: ny // 2, nx // 2 :].sum()
+    assert nw > 3 * se
+
+
+def test_bloom_from_outline_and_array(tmp_path):
+    p = gis.Projection(120.05, 31.05)
+    sq = [[120.0, 31.0], [120.1, 31.0], [120.1, 31.1], [120.0, 31.1], [120.0, 31.0]]
+    path = tmp_path / "bloom.geojson"
+    path.write_text(json.dumps({"type": "Polygon", "coordinates": [sq]}))
+    bloom = read_bloom_map(path, p, (80, 80), 200.0, (-7900.0, -7900.0))
+    assert bloom.sum() * 200.0**2 == pytest.approx(0.1 * 0.1 * 111_000 * 95_300, rel=0.03)
+    arr = np.zeros((10, 10), bool)
+    arr[:5] = True  # north half of an image without georeference
+    b2 = read_bloom_map(arr, p, (4, 4), 100.0, (0.0, 0.0))
+    assert b2[2:].all() and not b2[:2].any()
+    with pytest.raises(GISError, match=r"solid has shape"):
+        read_bloom_map(arr, p, (4, 4), 100.0, (0.0, 0.0), solid=np.zeros((3, 3), bool))
+    with pytest.raises(GISError, match=r"nope\.png: bloom map not found"):
+        read_bloom_map(tmp_path / "nope.png", p, (4, 4), 100.0, (0.0, 0.0))
+
+
+def test_geoimage_without_transform_pixel_of():
+    img = GeoImage(np.zeros((2, 2), np.uint8))
+    with pytest.raises(GISError, match=r"has no georeference"):
+        img.pixel_of(np.zeros(1), np.zeros(1))

@@ -8,6 +8,7 @@ south, ``solid`` True on land).
 
 from __future__ import annotations
 
+from ._dem import DEM, read_dem
 from ._errors import GISError
 from ._gshhg import lake_at
 from .bloom import bloom_index, read_bloom_map
@@ -22,8 +23,10 @@ from .image import (
 from .outline import Outline, Polygon, read_outline
 from .projection import Projection, geodesic_area
 from .rasterize import rasterize
+from .terrain import terrain
 
 __all__ = [
+    "DEM",
     "GISError",
     "GeoImage",
     "Outline",
@@ -34,10 +37,12 @@ __all__ = [
     "lake_at",
     "rasterize",
     "read_bloom_map",
+    "read_dem",
     "read_image",
     "read_outline",
     "sample_image",
     "segment_water",
+    "terrain",
     "voxelize_geoimage",
     "voxelize_image",
 ]

@@ -1,0 +1,191 @@
+"""Digital elevation models: ESRI ASCII grids and SRTM ``.hgt`` tiles."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+
+import numpy as np
+import pyproj
+
+from ._crs import crs_from_prj
+from ._errors import GISError
+
+__all__ = ["DEM", "read_dem"]
+
+
+@dataclass(frozen=True, eq=False)
+class DEM:
+    """A node-registered elevation grid.
+
+    Attributes
+    ----------
+    values : numpy.ndarray
+        float64 (nrows, ncols) metres; row 0 is the SOUTH row; NaN where there is no data.
+    x0, y0 : float
+        Coordinates of node ``[0, 0]`` (south-west) in ``crs``.
+    dx, dy : float
+        Node spacing (positive) in ``crs`` units.
+    crs : pyproj.CRS
+        The CRS of the nodes (EPSG:4326 for lon/lat).
+    source : str
+        The file.
+    """
+
+    values: np.ndarray
+    x0: float
+    y0: float
+    dx: float
+    dy: float
+    crs: pyproj.CRS
+    source: str = ""
+
+    def sample(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Bilinear elevation at points in ``crs``, over the valid neighbours only.
+
+        Parameters
+        ----------
+        x, y : numpy.ndarray
+            Coordinates in the DEM's CRS.
+
+        Returns
+        -------
+        numpy.ndarray
+            Metres; NaN off the grid or where all four neighbours have no data.
+        """
+        fx = (np.asarray(x, float) - self.x0) / self.dx
+        fy = (np.asarray(y, float) - self.y0) / self.dy
+        ny, nx = self.values.shape
+        i0 = np.floor(fx).astype(np.int64)
+        j0 = np.floor(fy).astype(np.int64)
+        tx, ty = fx - i0, fy - j0
+        total = np.zeros(fx.shape)
+        weight = np.zeros(fx.shape)
+        for di, dj, w in (
+            (0, 0, (1 - tx) * (1 - ty)),
+            (1, 0, tx * (1 - ty)),
+            (0, 1, (1 - tx) * ty),
+            (1, 1, tx * ty),
+        ):
+            i, j = i0 + di, j0 + dj
+            ok = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+            v = np.full(fx.shape, np.nan)
+            v[ok] = self.values[j[ok], i[ok]]
+            good = np.isfinite(v) & (w > 0)
+            total[good] += w[good] * v[good]
+            weight[good] += w[good]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out = total / weight
+        inside = (fx >= -1e-9) & (fx <= nx - 1 + 1e-9) & (fy >= -1e-9) & (fy <= ny - 1 + 1e-9)
+        out[~inside | (weight == 0)] = np.nan
+        return out
+
+
+def _read_ascii(path: Path) -> DEM:
+    header: dict[str, float] = {}
+    with path.open() as f:
+        for _ in range(6):
+            pos = f.tell()
+            line = f.readline()
+            parts = line.split()
+            if len(parts) != 2 or not re.match(r"^[a-zA-Z_]+$", parts[0]):
+                f.seek(pos)
+                break
+            try:
+                header[parts[0].lower()] = float(parts[1])
+            except ValueError:
+                break
+        skip = len(header)
+    need = {"ncols", "nrows", "cellsize"}
+    if not need <= header.keys() or not (
+        {"xllcorner", "xllcenter"} & header.keys() and {"yllcorner", "yllcenter"} & header.keys()
+    ):
+        raise GISError(
+            f"{path}: not an ESRI ASCII grid (needs ncols, nrows, xllcorner|xllcenter, "
+            "yllcorner|yllcenter, cellsize and optionally NODATA_value); export the DEM as "
+            "an ESRI ASCII grid (.asc) or an SRTM .hgt tile"
+        )
+    ncols, nrows, cell = int(header["ncols"]), int(header["nrows"]), header["cellsize"]
+    try:
+        values = np.loadtxt(path, skiprows=skip, dtype=np.float64, ndmin=2)
+    except ValueError as exc:
+        raise GISError(f"{path}: the grid's numbers cannot be read ({exc})") from None
+    if values.shape != (nrows, ncols):
+        raise GISError(
+            f"{path}: the header says {nrows} x {ncols} values, the file has "
+            f"{values.shape[0]} x {values.shape[1]}; fix the header"
+        )
+    nodata = header.get("nodata_value")
+    if nodata is not None:
+        values[values == nodata] = np.nan
+    x0 = header.get("xllcenter", header.get("xllcorner", 0.0) + 0.5 * cell)
+    y0 = header.get("yllcenter", header.get("yllcorner", 0.0) + 0.5 * cell)
+    prj = path.with_suffix(".prj")
+    crs = crs_from_prj(prj) if prj.is_file() else pyproj.CRS.from_epsg(4326)
+    return DEM(values[::-1].copy(), float(x0), float(y0), cell, cell, crs, str(path))
+
+
+def _read_hgt(path: Path) -> DEM:
+    m = re.match(r"^([NS])(\d{2})([EW])(\d{3})", path.name.upper())
+    if not m:
+        raise GISError(
+            f"{path}: an SRTM tile must be named like N31E120.hgt (its south-west corner)"
+        )
+    lat = int(m.group(2)) * (1 if m.group(1) == "N" else -1)
+    lon = int(m.group(4)) * (1 if m.group(3) == "E" else -1)
+    raw = np.fromfile(path, dtype=">i2")
+    n = int(round(np.sqrt(raw.size)))
+    if n * n != raw.size or n < 2:
+        raise GISError(
+            f"{path}: {raw.size * 2} bytes is not a square SRTM tile (1201 x 1201 or "
+            "3601 x 3601 big-endian int16)"
+        )
+    values = raw.reshape(n, n).astype(np.float64)
+    values[values == -32768] = np.nan
+    step = 1.0 / (n - 1)
+    return DEM(
+        values[::-1].copy(),
+        float(lon),
+        float(lat),
+        step,
+        step,
+        pyproj.CRS.from_epsg(4326),
+        str(path),
+    )
+
+
+def read_dem(path: str | PathLike[str]) -> DEM:
+    """Read a DEM: an ESRI ASCII grid (``.asc``) or an SRTM tile (``.hgt``).
+
+    ESRI grids are in the CRS of a ``.prj`` beside them, else lon/lat (EPSG:4326); NODATA
+    becomes NaN. SRTM tiles are 1 or 3 arc-second lon/lat, -32768 = no data.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    DEM
+        The elevation grid, row 0 south.
+
+    Raises
+    ------
+    GISError
+        When the file is missing or not a DEM of these kinds.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise GISError(f"{path}: DEM file not found; give an ESRI ASCII grid or SRTM .hgt")
+    suffix = path.suffix.lower()
+    if suffix == ".hgt":
+        return _read_hgt(path)
+    if suffix in (".asc", ".txt", ".grd"):
+        return _read_ascii(path)
+    raise GISError(
+        f"{path}: unknown DEM format {suffix!r}; give an ESRI ASCII grid (.asc) or an SRTM "
+        "tile (.hgt)"
+    )

@@ -1,0 +1,215 @@
+"""Terrain: a surface of the land around the lake, in the grid's projected metres."""
+
+from __future__ import annotations
+
+from os import PathLike
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pyproj
+from scipy import ndimage
+
+from ._dem import DEM, read_dem
+from ._errors import GISError
+from .projection import Projection
+
+if TYPE_CHECKING:
+    import pyvista as pv
+
+__all__ = ["MIN_LAND_HEIGHT", "land_heights", "synthetic_relief", "terrain"]
+
+#: The lowest land height above the lake surface, metres (before exaggeration).
+MIN_LAND_HEIGHT = 0.5
+
+_WGS84 = pyproj.CRS.from_epsg(4326)
+
+
+def synthetic_relief(
+    solid: np.ndarray, spacing: float | tuple[float, float], *, height: float = 40.0
+) -> np.ndarray:
+    """Compute a deterministic relief rising from the shore (metres above lake level).
+
+    ``h = height * (1 - exp(-d / L)) * (1 + 0.25 w)``, with ``d`` the distance from the
+    nearest water cell, ``L`` a twentieth of the grid's larger side and ``w`` a fixed sum
+    of sines in x and y (-1..1): low near the shore, rolling hills further inland. The
+    same grid always gives the same relief.
+
+    Parameters
+    ----------
+    solid : numpy.ndarray
+        bool (ny, nx), True on land.
+    spacing : float or (float, float)
+        Cell size in metres.
+    height : float
+        The hills' typical height in metres (default 40).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64 (ny, nx): 0 on water, > 0 on land.
+    """
+    solid = np.asarray(solid, bool)
+    dx, dy = (spacing, spacing) if np.isscalar(spacing) else spacing
+    ny, nx = solid.shape
+    if solid.all():
+        d = np.full(solid.shape, np.inf)
+    else:
+        d = ndimage.distance_transform_edt(solid, sampling=(dy, dx))
+    scale = max(nx * dx, ny * dy) / 20.0
+    y, x = np.mgrid[0:ny, 0:nx]
+    u, v = x * dx / scale, y * dy / scale
+    w = (np.sin(1.3 * u + 0.4) * np.cos(0.9 * v - 0.3) + 0.5 * np.sin(2.7 * u + 1.9 * v)) / 1.5
+    h = height * (1.0 - np.exp(-d / scale)) * (1.0 + 0.25 * w)
+    return np.where(solid, h, 0.0)
+
+
+def _as_dems(dem: Any) -> list[DEM]:
+    items = dem if isinstance(dem, (list, tuple)) else [dem]
+    return [d if isinstance(d, DEM) else read_dem(d) for d in items]
+
+
+def land_heights(
+    solid: np.ndarray,
+    spacing: float | tuple[float, float],
+    origin: tuple[float, float],
+    projection: Projection,
+    dem: Any,
+    *,
+    lake_level: float | None = None,
+) -> np.ndarray:
+    """Sample DEM(s) at the grid's points: metres above the lake level, 0 on water.
+
+    Parameters
+    ----------
+    solid : numpy.ndarray
+        bool (ny, nx), True on land.
+    spacing : float or (float, float)
+        Cell size in metres.
+    origin : tuple of float
+        Centre of cell ``[0, 0]`` in ``projection``.
+    projection : Projection
+        The grid's projection.
+    dem : path, DEM or list of them
+        Elevation data; where several overlap the first with data wins.
+    lake_level : float, optional
+        The lake's surface elevation in the DEM's datum; default the 5th percentile of
+        the DEM heights on the shore (the land cells next to water).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64 (ny, nx): land heights above the lake level (at least
+        :data:`MIN_LAND_HEIGHT`, so land never sinks under the water surface; land with no
+        data takes the nearest land value), 0 on water.
+    """
+    solid = np.asarray(solid, bool)
+    dx, dy = (spacing, spacing) if np.isscalar(spacing) else spacing
+    ny, nx = solid.shape
+    gx, gy = np.meshgrid(origin[0] + dx * np.arange(nx), origin[1] + dy * np.arange(ny))
+    lon, lat = projection.inverse(gx, gy)
+    z = np.full(solid.shape, np.nan)
+    for d in _as_dems(dem):
+        if d.crs == _WGS84:
+            x, y = lon, lat
+        else:
+            x, y = pyproj.Transformer.from_crs(_WGS84, d.crs, always_xy=True).transform(lon, lat)
+        todo = np.isnan(z)
+        z[todo] = d.sample(np.asarray(x)[todo], np.asarray(y)[todo])
+    land_data = solid & np.isfinite(z)
+    if not land_data.any():
+        raise GISError(
+            "terrain: the DEM has no data on the land of this grid; give a DEM that covers "
+            "the lake's surroundings, or leave dem out for a synthetic relief"
+        )
+    if lake_level is None:
+        shore = solid & ndimage.binary_dilation(~solid) & np.isfinite(z)
+        lake_level = (
+            float(np.percentile(z[shore], 5)) if shore.any() else float(np.min(z[land_data]))
+        )
+    # land without data: the nearest land value
+    _, (jj, ii) = ndimage.distance_transform_edt(~land_data, return_indices=True)
+    filled = z[jj, ii]
+    h = np.maximum(filled - lake_level, MIN_LAND_HEIGHT)
+    return np.where(solid, h, 0.0)
+
+
+def terrain(
+    solid: np.ndarray,
+    spacing: float | tuple[float, float],
+    origin: tuple[float, float] = (0.0, 0.0),
+    projection: Projection | None = None,
+    dem: str | PathLike[str] | DEM | list[Any] | None = None,
+    exaggeration: float = 1.0,
+    *,
+    lake_level: float | None = None,
+    height: float = 40.0,
+) -> pv.StructuredGrid:
+    """Build a pyvista surface of the land around the lake on the boundary grid.
+
+    The surface has one point per grid point (``x = origin[0] + i dx``, ``y = origin[1] +
+    j dy``, as the solver's grid) and ``z = height above lake level * exaggeration``: the
+    water surface is ``z = 0``. Heights come from a DEM when one is given (ESRI ASCII grid
+    or SRTM ``.hgt``; nodata on land filled from the nearest land value), otherwise from
+    :func:`synthetic_relief`.
+
+    Parameters
+    ----------
+    solid : numpy.ndarray
+        bool (ny, nx), True on land (from :func:`gis.rasterize`).
+    spacing : float or (float, float)
+        Cell size in metres.
+    origin : tuple of float
+        Centre of cell ``[0, 0]`` in metres.
+    projection : Projection, optional
+        The grid's projection; needed with ``dem``.
+    dem : path, DEM or list of them, optional
+        Elevation data (see :func:`gis._dem.read_dem`).
+    exaggeration : float
+        Vertical exaggeration (default 1).
+    lake_level : float, optional
+        The lake surface in the DEM's datum (default: the 5th percentile of the shore).
+    height : float
+        Hill height of the synthetic relief, metres (default 40).
+
+    Returns
+    -------
+    pyvista.StructuredGrid
+        Dimensions (nx, ny, 1), x fastest; point data ``"elevation"`` (metres above lake
+        level, not exaggerated) and ``"solid"`` (uint8).
+
+    Raises
+    ------
+    GISError
+        On bad arguments, or a DEM without a projection or without data on land.
+    """
+    import pyvista as pv
+
+    solid = np.asarray(solid)
+    if solid.ndim != 2 or solid.dtype != bool:
+        raise GISError(
+            f"terrain: solid must be a bool (ny, nx) array, not {solid.dtype} "
+            f"of shape {solid.shape}"
+        )
+    dx, dy = (float(spacing), float(spacing)) if np.isscalar(spacing) else map(float, spacing)
+    if not (dx > 0 and dy > 0):
+        raise GISError(f"terrain: spacing={spacing!r} must be positive metres")
+    if not (np.isfinite(exaggeration) and exaggeration > 0):
+        raise GISError(f"terrain: exaggeration={exaggeration!r} must be a positive number")
+    if dem is not None:
+        if projection is None:
+            raise GISError(
+                "terrain: a DEM needs the grid's projection to be placed; pass "
+                "projection=Projection.for_outline(outline) (the one given to rasterize)"
+            )
+        h = land_heights(solid, (dx, dy), origin, projection, dem, lake_level=lake_level)
+    else:
+        h = synthetic_relief(solid, (dx, dy), height=height)
+    ny, nx = solid.shape
+    x = origin[0] + dx * np.arange(nx)
+    y = origin[1] + dy * np.arange(ny)
+    gx, gy = np.meshgrid(x, y)
+    # StructuredGrid takes (nx, ny, 1) arrays and orders points x fastest, as ImageData
+    grid = pv.StructuredGrid(gx.T[..., None], gy.T[..., None], (h * exaggeration).T[..., None])
+    grid.point_data["elevation"] = h.ravel()
+    grid.point_data["solid"] = solid.ravel().astype(np.uint8)
+    return grid

@@ -1,0 +1,144 @@
+"""gis terrain: DEM readers (ESRI ASCII, SRTM .hgt) and the land surface."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import gis
+from gis import GISError, Outline, Projection, rasterize, read_dem, terrain
+from gis.terrain import MIN_LAND_HEIGHT, synthetic_relief
+
+
+@pytest.fixture(scope="module")
+def osm_grid(shared_data):
+    outline = gis.read_outline(shared_data / "taihu_outline.geojson")
+    projection = Projection.for_outline(outline)
+    solid, spacing, origin = rasterize(outline, projection, cells=300)
+    return solid, spacing, origin, projection
+
+
+@pytest.fixture(scope="module")
+def square_grid():
+    sq = np.array([[120.0, 31.0], [120.1, 31.0], [120.1, 31.1], [120.0, 31.1]])
+    outline = Outline(((sq, ()),), source="square")
+    projection = Projection.for_outline(outline)
+    return (*rasterize(outline, projection, cells=60, margin=10), projection)
+
+
+def test_synthetic_relief_rises_from_shore(square_grid):
+    solid, spacing, origin, _ = square_grid
+    h = synthetic_relief(solid, spacing)
+    assert np.all(h[~solid] == 0) and np.all(h[solid] > 0)
+    assert np.array_equal(h, synthetic_relief(solid, spacing))  # deterministic
+    from scipy import ndimage
+
+    d = ndimage.distance_transform_edt(solid)
+    assert h[solid & (d <= 1.5)].mean() < h[solid & (d >= 6)].mean()
+
+
+def test_terrain_synthetic_surface(square_grid):
+    solid, spacing, origin, _ = square_grid
+    ny, nx = solid.shape
+    grid = terrain(solid, spacing, origin)
+    assert grid.dimensions == (nx, ny, 1)
+    elevation = grid["elevation"].reshape(ny, nx)
+    z = grid.points[:, 2].reshape(ny, nx)
+    assert np.array_equal(z, elevation)
+    assert np.all(z[~solid] == 0)
+    x = grid.points[:, 0].reshape(ny, nx)
+    y = grid.points[:, 1].reshape(ny, nx)
+    assert x[0, 1] - x[0, 0] == pytest.approx(spacing) and y[1, 0] - y[0, 0] == pytest.approx(
+        spacing
+    )
+    assert (x[0, 0], y[0, 0]) == pytest.approx(origin)
+    assert np.array_equal(grid["solid"].reshape(ny, nx).astype(bool), solid)
+    tall = terrain(solid, spacing, origin, exaggeration=5.0)
+    assert tall.points[:, 2] == pytest.approx(5.0 * grid.points[:, 2])
+
+
+def test_read_esri_ascii_dem(shared_data):
+    dem = read_dem(shared_data / "taihu_dem_aster_20s.asc")
+    assert dem.values.shape == (163, 181)
+    assert dem.crs.to_epsg() == 4326
+    assert (dem.x0, dem.y0) == pytest.approx((119.8, 30.8))
+    assert np.isfinite(dem.values).sum() == 19_262
+    assert np.nanmax(dem.values) == 463
+    # row 0 is south: the sample at a node is the node's value
+    j, i = 100, 50
+    v = dem.sample(np.array([119.8 + i / 180]), np.array([30.8 + j / 180]))
+    assert v[0] == pytest.approx(dem.values[j, i]) or np.isnan(dem.values[j, i])
+
+
+def test_terrain_from_real_dem(osm_grid, shared_data):
+    solid, spacing, origin, projection = osm_grid
+    grid = terrain(
+        solid,
+        spacing,
+        origin,
+        projection,
+        dem=shared_data / "taihu_dem_aster_20s.asc",
+        exaggeration=3.0,
+    )
+    ny, nx = solid.shape
+    h = grid["elevation"].reshape(ny, nx)
+    assert np.all(np.isfinite(h))  # nodata (the SW corner, other lakes) filled
+    assert np.all(h[~solid] == 0) and np.all(h[solid] >= MIN_LAND_HEIGHT)
+    assert grid.points[:, 2].max() == pytest.approx(3.0 * h.max())
+    # hills on Xishan island and around: well above the plain
+    assert 150 < h.max() < 470
+    assert np.median(h[solid]) < 20
+    x, y = projection.forward(120.27, 31.11)  # Xishan
+    i, j = round((x - origin[0]) / spacing), round((y - origin[1]) / spacing)
+    assert solid[j, i] and h[j - 3 : j + 4, i - 3 : i + 4].max() > 50
+
+
+def test_hgt_tile(tmp_path):
+    n = 121
+    lat = 31 + 1 - np.arange(n) / (n - 1)  # row 0 north
+    values = np.repeat((10 + 100 * (lat - 31))[:, None], n, axis=1).astype(">i2")
+    values[0, 0] = -32768
+    path = tmp_path / "N31E120.hgt"
+    values.tofile(path)
+    dem = read_dem(path)
+    assert (dem.x0, dem.y0, dem.dx) == pytest.approx((120.0, 31.0, 1 / 120))
+    assert np.isnan(dem.values[-1, 0])  # north-west corner
+    assert dem.sample(np.array([120.5]), np.array([31.5]))[0] == pytest.approx(60.0, abs=1)
+    sq = np.array([[120.4, 31.4], [120.6, 31.4], [120.6, 31.6], [120.4, 31.6]])
+    outline = Outline(((sq, ()),), source="sq")
+    p = Projection.for_outline(outline)
+    solid, spacing, origin = rasterize(outline, p, cells=40, margin=5)
+    grid = terrain(solid, spacing, origin, p, dem=path, lake_level=10.0)
+    h = grid["elevation"].reshape(solid.shape)
+    # north rows higher than south rows (z rises with latitude)
+    assert h[-1].mean() > h[0].mean() + 10
+
+
+def test_dem_errors(tmp_path, square_grid):
+    solid, spacing, origin, projection = square_grid
+    with pytest.raises(GISError, match=r"nope\.asc: DEM file not found"):
+        read_dem(tmp_path / "nope.asc")
+    (tmp_path / "bad.asc").write_text("hello world\n1 2 3\n")
+    with pytest.raises(GISError, match=r"bad\.asc: not an ESRI ASCII grid"):
+        read_dem(tmp_path / "bad.asc")
+    (tmp_path / "short.asc").write_text(
+        "ncols 3\nnrows 2\nxllcenter 0\nyllcenter 0\ncellsize 1\nNODATA_value -9999\n1 2 3\n"
+    )
+    with pytest.raises(GISError, match=r"short\.asc: the header says 2 x 3 values"):
+        read_dem(tmp_path / "short.asc")
+    (tmp_path / "x.tif").write_bytes(b"II*\x00")
+    with pytest.raises(GISError, match=r"x\.tif: unknown DEM format"):
+        read_dem(tmp_path / "x.tif")
+    (tmp_path / "tile.hgt").write_bytes(b"\x00" * 8)
+    with pytest.raises(GISError, match=r"tile\.hgt: an SRTM tile must be named"):
+        read_dem(tmp_path / "tile.hgt")
+    far = tmp_path / "far.asc"
+    far.write_text("ncols 2\nnrows 2\nxllcenter 10\nyllcenter 10\ncellsize 1\n1 2\n3 4\n")
+    with pytest.raises(GISError, match=r"the DEM has no data on the land"):
+        terrain(solid, spacing, origin, projection, dem=far)
+    with pytest.raises(GISError, match=r"a DEM needs the grid's projection"):
+        terrain(solid, spacing, origin, dem=far)
+    with pytest.raises(GISError, match=r"exaggeration=0"):
+        terrain(solid, spacing, origin, exaggeration=0)
+    with pytest.raises(GISError, match=r"solid must be a bool"):
+        terrain(solid.astype(float), spacing, origin)

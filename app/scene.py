@@ -28,6 +28,8 @@ CameraPreset = Literal["oblique", "top"]
 WATER_RGB = (0.13, 0.33, 0.52)
 LAND_RGB = (0.70, 0.64, 0.47)
 BACKGROUND_RGB = (0.80, 0.86, 0.92)
+OBLIQUE_ELEVATION_DEG = 40.0
+OBLIQUE_VIEW_ANGLE_DEG = 30.0
 SKY_RGB = (0.45, 0.62, 0.85)
 TEXT_RGB = (0.08, 0.08, 0.10)
 # Height colour stops (fraction of the highest point -> colour): sand, ochre, brown, snow.
@@ -133,6 +135,43 @@ def _soften(solid: np.ndarray) -> np.ndarray:
     return 0.5 * solid + 0.5 * total / 9.0
 
 
+def _fit_oblique(
+    points: np.ndarray, elevation: float, view_angle: float, aspect: float
+) -> tuple[float, float]:
+    """Camera distance and vertical window shift that frame ``points`` from the south.
+
+    The camera looks at the origin from ``elevation`` radians above the southern horizon;
+    the points (relative to the focal point) are to fill about 90 % of the width and
+    80 % of the height, a little below the middle (the caption sits at the top).
+    """
+    forward = np.array([0.0, np.cos(elevation), -np.sin(elevation)])
+    up = np.array([0.0, np.sin(elevation), np.cos(elevation)])
+    right = np.array([1.0, 0.0, 0.0])
+    half = np.tan(np.radians(view_angle) / 2)
+    size = float(np.ptp(points, axis=0).max()) or 1.0
+
+    def extent(distance: float) -> tuple[float, float, float]:
+        rel = points + distance * forward  # points seen from the camera
+        depth = rel @ forward
+        if np.any(depth <= 0):
+            return np.inf, np.inf, 0.0
+        sx = (rel @ right) / (depth * half * aspect)
+        sy = (rel @ up) / (depth * half)
+        low, high = float(sy.min()), float(sy.max())
+        return float(np.abs(sx).max()), (high - low) / 2, (high + low) / 2
+
+    low, high = 0.01 * size, 100.0 * size
+    for _ in range(60):
+        mid = 0.5 * (low + high)
+        sx, sy, _ = extent(mid)
+        if sx <= 0.9 and sy <= 0.8:
+            high = mid
+        else:
+            low = mid
+    middle = extent(high)[2]
+    return high, middle + 0.06
+
+
 def _quad(bounds: tuple[float, float, float, float], z: float) -> pv.PolyData:
     x0, x1, y0, y1 = bounds
     points = np.array([[x0, y0, z], [x1, y0, z], [x1, y1, z], [x0, y1, z]], dtype=float)
@@ -186,7 +225,13 @@ class Scene:
         self._grid.point_data["phi"] = np.zeros(nx * ny)
         self._phi = self._grid.point_data["phi"].reshape(ny, nx)
 
+        self._top = 0.0
+        self._frame = self.bounds  # what the cameras fit: the grid, and the terrain if any
         self._add_land(case, options.vertical_exaggeration)
+        x0, x1, y0, y1 = self._frame
+        self._corners = np.array(
+            [[x, y, z] for x in (x0, x1) for y in (y0, y1) for z in (0.0, self._top)]
+        )
         self.plotter.add_mesh(
             _quad(self.bounds, 0.0), color=WATER_RGB, ambient=0.2, specular=0.3, name="water"
         )
@@ -217,6 +262,14 @@ class Scene:
             # land above the water is exaggerated; anything at or below it sinks under it
             points[:, 2] = np.where(height > 0, height * exaggeration, height - self._lift)
             land.points = points
+            self._top = float(max(points[:, 2].max(), 0.0))
+            b = land.bounds
+            self._frame = (
+                min(self.bounds[0], b[0]),
+                max(self.bounds[1], b[1]),
+                min(self.bounds[2], b[2]),
+                max(self.bounds[3], b[3]),
+            )
             land.point_data["rgb"] = land_colors(np.maximum(height, 0.0))
             self.plotter.add_mesh(land, scalars="rgb", rgb=True, name="terrain")
             return
@@ -313,29 +366,30 @@ class Scene:
         """
         if preset not in ("top", "oblique"):
             raise ValueError(f"camera preset must be 'top' or 'oblique', not {preset!r}")
-        x0, x1, y0, y1 = self.bounds
+        x0, x1, y0, y1 = self._frame
         centre = np.array([(x0 + x1) / 2, (y0 + y1) / 2, 0.0])
         width, depth = x1 - x0, y1 - y0
         camera = self.plotter.camera
         aspect = self.case.render.size[0] / self.case.render.size[1]
         if preset == "top":
             self.plotter.enable_parallel_projection()
+            camera.SetWindowCenter(0.0, 0.0)
             camera.focal_point = tuple(centre)
             camera.position = tuple(centre + [0.0, 0.0, 2.0 * max(width, depth)])
             camera.up = (0.0, 1.0, 0.0)
-            camera.parallel_scale = 0.52 * max(depth, width / aspect)
+            camera.parallel_scale = 0.5 * max(depth, width / aspect) / 0.92
         else:
             self.plotter.disable_parallel_projection()
-            elevation = np.radians(38.0)
-            camera.view_angle = 30.0
-            reach = 0.5 * max(depth, width / aspect) / np.tan(np.radians(15.0))
-            distance = 1.3 * reach
-            focal = centre + [0.0, 0.06 * depth, 0.0]
-            camera.focal_point = tuple(focal)
-            camera.position = tuple(
-                focal + distance * np.array([0.0, -np.cos(elevation), np.sin(elevation)])
+            elevation = np.radians(OBLIQUE_ELEVATION_DEG)
+            toward = np.array([0.0, -np.cos(elevation), np.sin(elevation)])
+            distance, shift = _fit_oblique(
+                self._corners - centre, elevation, OBLIQUE_VIEW_ANGLE_DEG, aspect
             )
+            camera.view_angle = OBLIQUE_VIEW_ANGLE_DEG
+            camera.focal_point = tuple(centre)
+            camera.position = tuple(centre + distance * toward)
             camera.up = (0.0, 0.0, 1.0)
+            camera.SetWindowCenter(0.0, shift)
         self.plotter.reset_camera_clipping_range()
         self.camera = preset
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -9,9 +10,32 @@ import pyproj
 
 from ._errors import GISError
 
-__all__ = ["check_lonlat", "crs_from_prj", "parse_crs", "to_lonlat"]
+__all__ = ["check_lonlat", "crs_from_prj", "parse_crs", "to_lonlat", "transformer"]
 
 _WGS84 = pyproj.CRS.from_epsg(4326)
+
+
+@lru_cache(maxsize=32)
+def _cached(src: str, dst: str) -> pyproj.Transformer:
+    return pyproj.Transformer.from_crs(
+        pyproj.CRS.from_wkt(src), pyproj.CRS.from_wkt(dst), always_xy=True
+    )
+
+
+def transformer(src: pyproj.CRS, dst: pyproj.CRS) -> pyproj.Transformer:
+    """Return a (cached) x/y-ordered transformer from ``src`` to ``dst``.
+
+    Parameters
+    ----------
+    src, dst : pyproj.CRS
+        The CRSs.
+
+    Returns
+    -------
+    pyproj.Transformer
+        ``always_xy=True`` (lon before lat, easting before northing).
+    """
+    return _cached(src.to_wkt(), dst.to_wkt())
 
 
 def parse_crs(crs: object, where: str) -> pyproj.CRS:
@@ -97,8 +121,7 @@ def to_lonlat(xy: np.ndarray, crs: pyproj.CRS | None) -> np.ndarray:
     xy = np.asarray(xy, dtype=np.float64)
     if crs is None or crs == _WGS84:
         return xy
-    transformer = pyproj.Transformer.from_crs(crs, _WGS84, always_xy=True)
-    lon, lat = transformer.transform(xy[:, 0], xy[:, 1])
+    lon, lat = transformer(crs, _WGS84).transform(xy[:, 0], xy[:, 1])
     return np.column_stack([lon, lat])
 
 

@@ -19,7 +19,7 @@ import numpy as np
 import pyproj
 from scipy.interpolate import RectBivariateSpline
 
-from ._crs import parse_crs
+from ._crs import parse_crs, transformer
 from ._errors import GISError
 from .projection import Projection
 
@@ -538,7 +538,7 @@ def _grid_points(
     xs = origin[0] + dx * (np.arange(nx)[:, None] + off[None, :]).ravel()
     ys = origin[1] + dy * (np.arange(ny)[:, None] + off[None, :]).ravel()
     crs = image.crs or _WGS84
-    to_image = None if crs == _WGS84 else pyproj.Transformer.from_crs(_WGS84, crs, always_xy=True)
+    to_image = None if crs == _WGS84 else transformer(_WGS84, crs)
 
     def exact(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         gx, gy = np.meshgrid(x, y)
@@ -674,9 +674,9 @@ def voxelize_geoimage(
     GISError
         When the image has no georeference or no water.
     """
+    col, row = _grid_points(projection, shape, spacing, origin, image, supersample)
     if water is None:
         water = segment_water(image, hint)
-    col, row = _grid_points(projection, shape, spacing, origin, image, supersample)
     land = _sample(~np.asarray(water, bool), col, row, True)
     f = _cells(land, shape, supersample).mean(axis=2)
     return f >= 0.5

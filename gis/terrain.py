@@ -9,6 +9,7 @@ import numpy as np
 import pyproj
 from scipy import ndimage
 
+from ._crs import transformer
 from ._dem import DEM, read_dem
 from ._errors import GISError
 from .projection import Projection
@@ -112,7 +113,7 @@ def land_heights(
         if d.crs == _WGS84:
             x, y = lon, lat
         else:
-            x, y = pyproj.Transformer.from_crs(_WGS84, d.crs, always_xy=True).transform(lon, lat)
+            x, y = transformer(_WGS84, d.crs).transform(lon, lat)
         todo = np.isnan(z)
         z[todo] = d.sample(np.asarray(x)[todo], np.asarray(y)[todo])
     land_data = solid & np.isfinite(z)

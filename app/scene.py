@@ -271,7 +271,9 @@ class Scene:
                 max(self.bounds[3], b[3]),
             )
             land.point_data["rgb"] = land_colors(np.maximum(height, 0.0))
-            self.plotter.add_mesh(land, scalars="rgb", rgb=True, name="terrain")
+            self.plotter.add_mesh(
+                land, scalars="rgb", rgb=True, smooth_shading=True, name="terrain"
+            )
             return
         if not self._solid.any():
             return

@@ -265,3 +265,39 @@ def test_same_input_same_pixels():
         images.append(s.screenshot())
         s.close()
     assert np.array_equal(images[0], images[1])
+
+
+def make_terrain(case: Case) -> pv.DataSet:
+    """Hills on the land (up to 300 m), the lake bed below the water, as an ImageData."""
+    domain = case.domain
+    x, y = node_xy()
+    hills = 300.0 * (0.5 + 0.5 * np.sin(x / 1500.0) * np.cos(y / 1100.0))
+    height = np.where(domain.solid, 20.0 + hills, -5.0)
+    terrain = pv.ImageData(dimensions=(NX, NY, 1), spacing=(DX, DX, 1.0))
+    points = terrain.points.copy()
+    points[:, 2] = height.ravel()
+    grid = terrain.cast_to_structured_grid()
+    grid.points = points
+    return grid
+
+
+def test_terrain_is_drawn_exaggerated_and_coloured_by_height():
+    case = make_case()
+    case.terrain = make_terrain(case)
+    s = Scene(case)
+    try:
+        assert "terrain" in s.plotter.actors and "land" not in s.plotter.actors
+        mesh = s.plotter.actors["terrain"].mapper.dataset
+        top = case.terrain.bounds[5]
+        assert mesh.bounds[5] == pytest.approx(top * case.render.vertical_exaggeration)
+        assert mesh.bounds[4] < 0  # the lake bed stays under the water
+        rgb = mesh.point_data["rgb"]
+        assert len(np.unique(rgb, axis=0)) > 10  # a colour map, not one colour
+        image = s.screenshot()
+        bloom, clear, land = regions(s)
+        assert bloom_mask(sample(s, image, bloom)[None])[0].mean() > 0.95
+        assert not bloom_mask(sample(s, image, land)[None]).any()
+        s.set_camera("oblique")
+        assert bloom_mask(s.screenshot()).sum() > 50
+    finally:
+        s.close()

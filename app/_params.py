@@ -44,8 +44,9 @@ def param(
         Valid range (inclusive, unless ``lo_open``).
     lo_open : bool, optional
         Whether ``lo`` itself is excluded.
-    kind : {"path", "int", "float", "str", "pair", "list"}, optional
-        How the TOML value is read when it is not a quantity.
+    kind : {"path", "outpath", "int", "float", "str", "pair", "list"}, optional
+        How the TOML value is read when it is not a quantity: "path" is resolved against
+        the scenario's folder, "outpath" is kept as written (relative to the output folder).
 
     Returns
     -------
@@ -90,11 +91,13 @@ def _read(value: Any, f: dataclasses.Field, name: str, base: Path | None) -> Any
     unit, kind = f.metadata.get("unit"), f.metadata.get("kind")
     if unit is not None:
         return units.parse(value, unit, name=name)
-    if kind == "path":
+    if kind in ("path", "outpath"):
         if not isinstance(value, str) or not value:
             raise ScenarioError(f"{name} = {value!r} is not a file name")
         path = Path(value).expanduser()
-        return path if path.is_absolute() or base is None else base / path
+        if kind == "outpath" or path.is_absolute() or base is None:
+            return path
+        return base / path
     if kind in ("int", "float"):
         return _number(value, name, kind == "int")
     if kind == "str":

@@ -156,7 +156,7 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
             raise ScenarioError(f"--frames {args.frames} must be 2 or more (start and end)")
         output.update(frames=args.frames, every=None, times=None)
     if args.movie is not None:
-        output["movie"] = args.movie
+        output["movie"] = args.movie.absolute()  # relative to where the command runs
     if args.fps is not None:
         output["fps"] = args.fps
     if output:
@@ -193,9 +193,10 @@ def _run(args: argparse.Namespace) -> int:
     scenario = scenario_from_args(args)
     out = args.out if args.out is not None else DEFAULT_OUT
     case = build_case(scenario)
-    result = run_case(
-        case, out, movie=scenario.output.movie, fps=scenario.output.fps, quiet=args.quiet
-    )
+    movie = scenario.output.movie
+    if movie is not None and not movie.is_absolute():
+        movie = out / movie  # a scenario's movie goes into the output folder
+    result = run_case(case, out, movie=movie, fps=scenario.output.fps, quiet=args.quiet)
     print(_summary(result, out))
     return 0
 

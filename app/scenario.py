@@ -115,7 +115,13 @@ class LakeSpec:
     world_file : pathlib.Path, optional
         World file of ``image`` (.pgw/.jgw); by default the image's name with that suffix.
     crs : str, optional
-        Coordinate system of the world file, for example ``"EPSG:32651"``.
+        Coordinate system of the world file, for example ``"EPSG:32651"`` (default lon/lat,
+        or the ``.prj`` beside the image).
+    width : float, optional
+        Ground width of an image without world file, in metres ("56 km").
+    center : tuple of float, optional
+        (lon, lat) of the centre of an image without world file (where the results are
+        placed on the map); default (0, 0).
     """
 
     SECTION: ClassVar[str] = "lake"
@@ -124,6 +130,8 @@ class LakeSpec:
     image: Path | None = param(kind="path")
     world_file: Path | None = param(kind="path")
     crs: str | None = param(kind="str")
+    width: float | None = param(unit="length", lo=1.0, hi=1e7)
+    center: tuple[float, float] | None = param(kind="pair")
 
     def __post_init__(self) -> None:
         _one_of(self, ("file", "lake_at", "image"), self.SECTION, required=True)
@@ -131,8 +139,10 @@ class LakeSpec:
             lon, lat = self.lake_at
             if not (-180 <= lon <= 360 and -90 <= lat <= 90):
                 raise ScenarioError(f"lake.lake_at = {list(self.lake_at)} is not a lon, lat")
-        if self.image is None and (self.world_file is not None or self.crs is not None):
-            raise ScenarioError("lake.world_file and lake.crs go with lake.image")
+        image_only = ("world_file", "crs", "width", "center")
+        if self.image is None and any(getattr(self, n) is not None for n in image_only):
+            raise ScenarioError(f"lake.{', lake.'.join(image_only)} go with lake.image")
+        check(self, self.SECTION)
 
 
 @dataclass(frozen=True)
@@ -194,7 +204,14 @@ class SeedMapSpec:
     crs : str, optional
         Coordinate system of the world file, for example ``"EPSG:32651"``.
     threshold : float, optional
-        Bloom threshold handed to the reader (its default when not given).
+        Bloom where the map's index is at least this (default: 0.6 of a colour-mapped
+        picture's range, Otsu's threshold for a one-band index image).
+    colormap : str
+        Colormap of an index picture ("viridis"), or "none" for a black and white mask.
+
+    Notes
+    -----
+    The map may also be a GeoJSON or Shapefile outline of the bloom.
     """
 
     SECTION: ClassVar[str] = "seed_map"
@@ -202,6 +219,7 @@ class SeedMapSpec:
     world_file: Path | None = param(kind="path")
     crs: str | None = param(kind="str")
     threshold: float | None = param(kind="float")
+    colormap: str = param("viridis", kind="str")
 
     def __post_init__(self) -> None:
         if self.file is None:
@@ -303,7 +321,7 @@ class OutputSpec:
         Explicit output times in seconds (["0 h", "6 h", "1 day"]); 0 and the duration are
         added.
     movie : pathlib.Path, optional
-        Movie file to write (.mp4 or .gif).
+        Movie file to write (.mp4 or .gif), relative to the output folder.
     fps : int
         Frames per second of the movie.
     """
@@ -312,7 +330,7 @@ class OutputSpec:
     frames: int = param(25, kind="int", lo=2, hi=100000)
     every: float | None = param(unit="time", lo=0.0, lo_open=True)
     times: tuple[float, ...] | None = param(kind="list")
-    movie: Path | None = param(kind="path")
+    movie: Path | None = param(kind="outpath")
     fps: int = param(10, kind="int", lo=1, hi=120)
 
     def __post_init__(self) -> None:

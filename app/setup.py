@@ -69,7 +69,45 @@ def lake_grid(scenario: Scenario) -> tuple[solver.Domain, gis.Projection, str]:
 
 
 def _image_grid(scenario: Scenario) -> tuple[solver.Domain, gis.Projection, str]:
-    raise ScenarioError(f"{scenario.source}: lake.image is not supported by this gis version")
+    """Return the boundary grid of a top-view image: georeferenced, or scaled by lake.width."""
+    from gis.image import read_image, voxelize_geoimage, voxelize_image
+
+    lake, grid = scenario.lake, scenario.grid
+    image = read_image(lake.image, crs=lake.crs, world_file=lake.world_file)
+    name = lake.image.stem
+    if image.georeferenced:
+        h, w = image.shape
+        cols = np.array([-0.5, w - 0.5, w - 0.5, -0.5, (w - 1) / 2])
+        rows = np.array([-0.5, -0.5, h - 0.5, h - 0.5, (h - 1) / 2])
+        a, d, b, e, c, f = image.transform
+        lon, lat = a * cols + b * rows + c, d * cols + e * rows + f
+        if image.crs is not None:
+            import pyproj
+
+            to_lonlat = pyproj.Transformer.from_crs(image.crs, 4326, always_xy=True)
+            lon, lat = to_lonlat.transform(lon, lat)
+        projection = gis.Projection(float(lon[-1]), float(lat[-1]))
+        x, y = projection.forward(lon[:4], lat[:4])
+        spacing = grid.spacing or max(np.ptp(x), np.ptp(y)) / grid.cells
+        nx = max(2, int(np.ceil(np.ptp(x) / spacing)))
+        ny = max(2, int(np.ceil(np.ptp(y) / spacing)))
+        origin = (float(x.min()) + spacing / 2, float(y.min()) + spacing / 2)
+        solid = voxelize_geoimage(image, projection, (ny, nx), spacing, origin)
+    else:
+        if lake.width is None:
+            raise ScenarioError(
+                f"{lake.image}: the image has no world file; give lake.width (its ground "
+                'width, such as "56 km") or a world file (.pgw)'
+            )
+        cells = grid.cells if grid.spacing is None else max(2, round(lake.width / grid.spacing))
+        solid = voxelize_image(image, cells)
+        ny, nx = solid.shape
+        spacing = lake.width / nx
+        origin = (-(nx - 1) / 2 * spacing, -(ny - 1) / 2 * spacing)
+        projection = gis.Projection(*(lake.center or (0.0, 0.0)))
+    if solid.all():
+        raise ScenarioError(f"{lake.image}: no water found in the image on this grid")
+    return solver.Domain(solid, spacing, origin), projection, name
 
 
 def grid_lonlat(domain: solver.Domain, projection: gis.Projection):
@@ -162,7 +200,30 @@ def auto_seed(domain: solver.Domain) -> tuple[float, float, float]:
 
 
 def _map_phi(scenario: Scenario, domain: solver.Domain, projection: gis.Projection) -> np.ndarray:
-    raise ScenarioError(f"{scenario.source}: [seed_map] is not supported by this gis version")
+    """Return the signed distance to the bloom of an observed bloom map, on the grid."""
+    from gis.bloom import read_bloom_map
+
+    spec = scenario.seed_map
+    if not spec.file.is_file():
+        raise ScenarioError(f"bloom map file {str(spec.file)!r} not found")
+    mask = read_bloom_map(
+        spec.file,
+        projection,
+        domain.shape,
+        domain.spacing,
+        domain.origin,
+        threshold=spec.threshold,
+        colormap=None if spec.colormap.lower() == "none" else spec.colormap,
+        crs=spec.crs,
+        world_file=spec.world_file,
+        solid=domain.solid,
+    )
+    if not mask.any():
+        raise ScenarioError(
+            f"{spec.file}: the bloom map covers no water of the lake's grid; check its "
+            "world file and crs, or lower seed_map.threshold"
+        )
+    return solver.signed_distance(mask, domain.spacing)
 
 
 def make_growth(

@@ -1,0 +1,66 @@
+"""Every example scenario runs (on a small grid), and the example scripts still work."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from app.cli import main
+from app.scenario import load_scenario
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+SCENARIOS = sorted(EXAMPLES.glob("*.toml"))
+SHARED = "../../shared/data/"
+SMALL = ["--cells", "80", "--frames", "3", "--size", "160x120", "--quiet"]
+
+
+def areas(out: Path) -> np.ndarray:
+    with (out / "area.csv").open() as handle:
+        return np.array([float(row["area_m2"]) for row in csv.DictReader(handle)])
+
+
+def test_there_are_examples():
+    names = {p.stem for p in SCENARIOS}
+    assert {"taihu", "taihu_dieoff", "taihu_wind_station", "taihu_gridded"} <= names
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
+def test_example_runs(path, tmp_path, request):
+    text = path.read_text()
+    if SHARED in text:  # real data from ../shared/data (BLOOMFRONT_SHARED_DATA moves it)
+        shared = request.getfixturevalue("shared_data")
+        copy = tmp_path / path.name
+        copy.write_text(text.replace(SHARED, f"{shared.as_posix()}/"))
+        path = copy
+    scenario = load_scenario(path)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), *SMALL]) == 0
+    a = areas(out)
+    assert len(a) == 3 and np.all(a > 0)
+    assert len(list((out / "frames").glob("frame_*.png"))) == 3
+    if scenario.growth.raster is None and scenario.growth.speed < 0:
+        assert np.all(np.diff(a) < 0)  # die-off
+    if scenario.output.movie is not None:
+        assert (out / scenario.output.movie).stat().st_size > 0
+
+
+def test_forcing_script_reproduces_the_committed_files(tmp_path):
+    spec = importlib.util.spec_from_file_location(
+        "make_taihu_forcing", EXAMPLES / "make_taihu_forcing.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    module.write(tmp_path)
+    asc = "taihu_growth.asc"
+    assert (tmp_path / asc).read_text() == (EXAMPLES / asc).read_text()
+    with (
+        np.load(tmp_path / "taihu_currents.npz") as new,
+        np.load(EXAMPLES / "taihu_currents.npz") as old,
+    ):
+        assert sorted(new.files) == sorted(old.files)
+        for key in new.files:
+            np.testing.assert_array_equal(new[key], old[key])

@@ -156,11 +156,37 @@ def _read_hgt(path: Path) -> DEM:
     )
 
 
+def _read_geotiff_dem(path: Path) -> DEM:
+    from ._geotiff import read_geotiff
+
+    pixels, transform, crs, nodata = read_geotiff(path)
+    if pixels.ndim != 2 or transform is None or transform[1] or transform[2]:
+        raise GISError(
+            f"{path}: not a one-band, north-up GeoTIFF DEM (needs ModelPixelScale and "
+            "ModelTiepoint tags); convert it to an ESRI ASCII grid"
+        )
+    values = pixels.astype(np.float64)
+    if nodata is not None:
+        values[values == nodata] = np.nan
+    a, _, _, e, c, f = transform
+    h = values.shape[0]
+    return DEM(
+        values[::-1].copy(),
+        float(c),
+        float(f + e * (h - 1)),
+        float(a),
+        float(-e),
+        crs or pyproj.CRS.from_epsg(4326),
+        str(path),
+    )
+
+
 def read_dem(path: str | PathLike[str]) -> DEM:
-    """Read a DEM: an ESRI ASCII grid (``.asc``) or an SRTM tile (``.hgt``).
+    """Read a DEM: an ESRI ASCII grid (``.asc``), an SRTM tile (``.hgt``) or a GeoTIFF.
 
     ESRI grids are in the CRS of a ``.prj`` beside them, else lon/lat (EPSG:4326); NODATA
-    becomes NaN. SRTM tiles are 1 or 3 arc-second lon/lat, -32768 = no data.
+    becomes NaN. SRTM tiles are 1 or 3 arc-second lon/lat, -32768 = no data. GeoTIFFs
+    must be one band and north up; their EPSG code and GDAL nodata tag are used.
 
     Parameters
     ----------
@@ -185,7 +211,9 @@ def read_dem(path: str | PathLike[str]) -> DEM:
         return _read_hgt(path)
     if suffix in (".asc", ".txt", ".grd"):
         return _read_ascii(path)
+    if suffix in (".tif", ".tiff"):
+        return _read_geotiff_dem(path)
     raise GISError(
-        f"{path}: unknown DEM format {suffix!r}; give an ESRI ASCII grid (.asc) or an SRTM "
-        "tile (.hgt)"
+        f"{path}: unknown DEM format {suffix!r}; give an ESRI ASCII grid (.asc), an SRTM "
+        "tile (.hgt) or a GeoTIFF (.tif)"
     )

@@ -19,7 +19,7 @@ import numpy as np
 import pyproj
 from scipy.interpolate import RectBivariateSpline
 
-from ._crs import parse_crs, transformer
+from ._crs import crs_from_prj, parse_crs, transformer
 from ._errors import GISError
 from .projection import Projection
 
@@ -119,7 +119,7 @@ def read_image(
     crs: object = None,
     world_file: str | PathLike[str] | bool | None = None,
 ) -> GeoImage:
-    """Read a top-view image (PNG, JPEG, ...) and its world file when it has one.
+    """Read a top-view image (PNG, JPEG, GeoTIFF, ...) and its georeference.
 
     Parameters
     ----------
@@ -127,11 +127,12 @@ def read_image(
         The image.
     crs : int, str or pyproj.CRS, optional
         The CRS of the world file's coordinates (a world file does not say): for example
-        ``"EPSG:32651"``. Default lon/lat WGS84, or the CRS of a ``.prj`` /
-        ``.aux``-less ``<image>.prj`` beside the image.
+        ``"EPSG:32651"``. Default: the CRS of an ``<image>.prj`` beside the image, else a
+        GeoTIFF's own EPSG code, else lon/lat WGS84.
     world_file : str or os.PathLike, optional
         The world file; default ``<image>.pgw`` / ``.pngw`` / ``.jgw`` / ``.tfw`` / ``.wld``
-        beside the image, when there is one; ``False`` ignores any world file.
+        beside the image, when there is one (it wins over a GeoTIFF's own tags);
+        ``False`` ignores all georeference.
 
     Returns
     -------
@@ -145,24 +146,40 @@ def read_image(
     """
     path = Path(path)
     if not path.is_file():
-        raise GISError(f"{path}: image file not found; give the path of a PNG or JPEG")
-    raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if raw is None:
-        raise GISError(f"{path}: not an image OpenCV can read; give a PNG or JPEG file")
-    if raw.dtype != np.uint8:
-        raw = cv2.normalize(raw, None, 0, 255, cv2.NORM_MINMAX).astype(np.uint8)
+        raise GISError(f"{path}: image file not found; give the path of a PNG, JPEG or GeoTIFF")
     valid = None
-    if raw.ndim == 3 and raw.shape[2] == 4:
-        valid = raw[:, :, 3] > 0
-        if valid.all():
+    tif_transform, tif_crs = None, None
+    if path.suffix.lower() in (".tif", ".tiff"):
+        from ._geotiff import read_geotiff
+
+        pixels, tif_transform, tif_crs, nodata = read_geotiff(path)
+        if pixels.ndim == 3 and pixels.shape[2] == 4:
+            valid = pixels[:, :, 3] > 0
+            pixels = pixels[:, :, :3]
+        elif pixels.ndim == 2 and nodata is not None:
+            valid = pixels != nodata
+        if valid is not None and valid.all():
             valid = None
-        pixels = cv2.cvtColor(raw, cv2.COLOR_BGRA2RGB)
-    elif raw.ndim == 3:
-        pixels = cv2.cvtColor(raw, cv2.COLOR_BGR2RGB)
     else:
-        pixels = raw
+        raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+        if raw is None:
+            raise GISError(
+                f"{path}: not an image OpenCV can read; give a PNG, JPEG or GeoTIFF file"
+            )
+        if raw.dtype != np.uint8:
+            raw = cv2.normalize(raw, None, 0, 255, cv2.NORM_MINMAX).astype(np.uint8)
+        if raw.ndim == 3 and raw.shape[2] == 4:
+            valid = raw[:, :, 3] > 0
+            if valid.all():
+                valid = None
+            pixels = cv2.cvtColor(raw, cv2.COLOR_BGRA2RGB)
+        elif raw.ndim == 3:
+            pixels = cv2.cvtColor(raw, cv2.COLOR_BGR2RGB)
+        else:
+            pixels = raw
     if world_file is False:
         world = None
+        tif_transform = None
     elif world_file is None:
         suffixes = _WORLD_SUFFIXES.get(path.suffix.lower(), ()) + (".wld",)
         found = [path.with_suffix(s) for s in suffixes if path.with_suffix(s).is_file()]
@@ -171,20 +188,20 @@ def read_image(
         world = Path(world_file)
         if not world.is_file():
             raise GISError(f"{world}: world file not found; give its path or leave it out")
-    transform = _read_world_file(world) if world is not None else None
+    transform = _read_world_file(world) if world is not None else tif_transform
     crs_obj = None
     if transform is not None:
         if crs is not None:
             crs_obj = parse_crs(crs, str(path))
         elif path.with_suffix(".prj").is_file():
-            from ._crs import crs_from_prj
-
             crs_obj = crs_from_prj(path.with_suffix(".prj"))
+        elif tif_crs is not None:
+            crs_obj = None if tif_crs == _WGS84 else tif_crs
         else:
             c, f = transform[4], transform[5]
             if abs(c) > 180 or abs(f) > 90:
                 raise GISError(
-                    f"{world}: the world file's origin ({c:.6g}, {f:.6g}) is not lon/lat; "
+                    f"{world or path}: the image's origin ({c:.6g}, {f:.6g}) is not lon/lat; "
                     "say the image's CRS with crs=..., for example crs='EPSG:32651' "
                     "for UTM zone 51N"
                 )

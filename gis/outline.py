@@ -84,7 +84,7 @@ def _clean_ring(ring: np.ndarray, where: str) -> np.ndarray:
     ring = np.asarray(ring, dtype=np.float64)
     if ring.ndim != 2 or ring.shape[1] < 2:
         raise GISError(f"{where}: a ring must be a list of [lon, lat] positions")
-    ring = ring[:, :2]
+    ring = np.array(ring[:, :2], dtype=np.float64)
     if len(ring) > 1 and np.array_equal(ring[0], ring[-1]):
         ring = ring[:-1]
     # drop consecutive duplicates
@@ -105,7 +105,8 @@ class Outline:
     polygons : sequence of Polygon or of (exterior, holes) pairs
         Each exterior an (n, 2) lon/lat array, each hole likewise. Rings may be closed or
         not and in either orientation: they are stored open, exteriors counter-clockwise,
-        holes clockwise. Rings with fewer than 3 distinct vertices or no area are dropped.
+        holes clockwise, as read-only float64 copies. Rings with fewer than 3 distinct
+        vertices or no area are dropped.
     source : str
         Where the outline came from (a file path, or a description).
     name : str
@@ -139,6 +140,8 @@ class Outline:
                     continue
                 check_lonlat(hole, where)
                 kept.append(hole[::-1].copy() if ring_area(hole) > 0 else hole)
+            for ring in (exterior, *kept):
+                ring.setflags(write=False)  # shared (lake_at caches): keep them intact
             polygons.append(Polygon(exterior, tuple(kept)))
         if not polygons:
             raise GISError(

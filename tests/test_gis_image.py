@@ -268,7 +268,7 @@ def test_image_errors(tmp_path, shared_data):
         read_image(tmp_path / "bad.png")
     with pytest.raises(
         GISError,
-        match=r"\.pgw: the world file's origin .* is not lon/lat.*"
+        match=r"\.pgw: the image's origin .* is not lon/lat.*"
         r"crs=",
     ):
         read_image(shared_data / GF)

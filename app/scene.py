@@ -21,7 +21,7 @@ from app._texture import BloomImage
 if TYPE_CHECKING:
     from app.case import Case
 
-__all__ = ["CameraPreset", "Scene", "caption"]
+__all__ = ["CameraPreset", "Scene", "caption", "land_colors"]
 
 CameraPreset = Literal["oblique", "top"]
 
@@ -32,13 +32,13 @@ OBLIQUE_ELEVATION_DEG = 40.0
 OBLIQUE_VIEW_ANGLE_DEG = 30.0
 SKY_RGB = (0.45, 0.62, 0.85)
 TEXT_RGB = (0.08, 0.08, 0.10)
-# Height colour stops (fraction of the highest point -> colour): sand, ochre, brown, snow.
+# Height colour stops (metres above the water -> colour): sand, ochre, brown, rock, snow.
 _LAND_STOPS = (
-    (0.0, (0.70, 0.66, 0.48)),
-    (0.25, (0.64, 0.56, 0.38)),
-    (0.6, (0.50, 0.40, 0.30)),
-    (0.9, (0.62, 0.58, 0.54)),
-    (1.0, (0.92, 0.92, 0.90)),
+    (0.0, (0.72, 0.67, 0.49)),
+    (40.0, (0.64, 0.56, 0.38)),
+    (200.0, (0.50, 0.41, 0.30)),
+    (800.0, (0.55, 0.52, 0.50)),
+    (2000.0, (0.93, 0.93, 0.92)),
 )
 
 
@@ -63,19 +63,18 @@ def land_colors(height: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     height : numpy.ndarray
-        Heights in metres above the water.
+        True heights in metres above the water (not exaggerated): sand at the shore,
+        ochre and brown hills, grey rock from 800 m, snow at 2000 m.
 
     Returns
     -------
     numpy.ndarray
         uint8 RGB array (n, 3).
     """
-    height = np.asarray(height, dtype=float)
-    top = float(height.max()) if height.size else 0.0
-    frac = np.clip(height / top, 0.0, 1.0) if top > 0 else np.zeros_like(height)
+    height = np.clip(np.asarray(height, dtype=float), 0.0, None)
     stops = np.array([s for s, _ in _LAND_STOPS])
     colours = np.array([c for _, c in _LAND_STOPS])
-    rgb = np.stack([np.interp(frac, stops, colours[:, k]) for k in range(3)], axis=-1)
+    rgb = np.stack([np.interp(height, stops, colours[:, k]) for k in range(3)], axis=-1)
     return np.round(rgb * 255.0).astype(np.uint8)
 
 
@@ -210,7 +209,7 @@ class Scene:
         self._cell = float(min(dx, dy))
         self.bounds = (ox, ox + (nx - 1) * dx, oy, oy + (ny - 1) * dy)
         extent = max(self.bounds[1] - self.bounds[0], self.bounds[3] - self.bounds[2], 1e-9)
-        self._lift = 1e-3 * extent  # keeps the overlays off the water in depth
+        self._lift = 5e-5 * extent  # keeps the overlays off the water in depth
 
         self.plotter = pv.Plotter(
             off_screen=off_screen, window_size=list(options.size), theme=_theme()
@@ -375,11 +374,11 @@ class Scene:
         aspect = self.case.render.size[0] / self.case.render.size[1]
         if preset == "top":
             self.plotter.enable_parallel_projection()
-            camera.SetWindowCenter(0.0, 0.0)
+            camera.SetWindowCenter(0.0, 0.05)  # a little low: the caption is at the top
             camera.focal_point = tuple(centre)
             camera.position = tuple(centre + [0.0, 0.0, 2.0 * max(width, depth)])
             camera.up = (0.0, 1.0, 0.0)
-            camera.parallel_scale = 0.5 * max(depth, width / aspect) / 0.92
+            camera.parallel_scale = 0.5 * max(depth, width / aspect) / 0.88
         else:
             self.plotter.disable_parallel_projection()
             elevation = np.radians(OBLIQUE_ELEVATION_DEG)

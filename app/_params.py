@@ -44,7 +44,7 @@ def param(
         Valid range (inclusive, unless ``lo_open``).
     lo_open : bool, optional
         Whether ``lo`` itself is excluded.
-    kind : {"path", "outpath", "int", "float", "str", "pair", "list"}, optional
+    kind : {"path", "outpath", "bool", "int", "float", "str", "pair", "list"}, optional
         How the TOML value is read when it is not a quantity: "path" is resolved against
         the scenario's folder, "outpath" is kept as written (relative to the output folder).
 
@@ -98,6 +98,10 @@ def _read(value: Any, f: dataclasses.Field, name: str, base: Path | None) -> Any
         if kind == "outpath" or path.is_absolute() or base is None:
             return path
         return base / path
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise ScenarioError(f"{name} = {value!r} is not true or false")
+        return value
     if kind in ("int", "float"):
         return _number(value, name, kind == "int")
     if kind == "str":

@@ -35,6 +35,7 @@ __all__ = [
     "SeedMapSpec",
     "SeedSpec",
     "SolverSpec",
+    "TerrainSpec",
     "default_scenario",
     "load_scenario",
     "parse_scenario",
@@ -477,6 +478,33 @@ class RenderSpec:
 
 
 @dataclass(frozen=True)
+class TerrainSpec:
+    """The land drawn around the lake.
+
+    Parameters
+    ----------
+    show : bool
+        Draw terrain at all (false: flat land).
+    dem : pathlib.Path, optional
+        Elevation model (ESRI ASCII grid .asc or SRTM .hgt, lon/lat); by default a
+        synthetic relief that rises away from the shore.
+    lake_level : float, optional
+        The lake surface in the DEM's datum, metres (default: estimated from the shore).
+    height : float
+        Hill height of the synthetic relief, metres.
+    """
+
+    SECTION: ClassVar[str] = "terrain"
+    show: bool = param(True, kind="bool")
+    dem: Path | None = param(kind="path")
+    lake_level: float | None = param(unit="length", lo=-1000.0, hi=9000.0)
+    height: float = param(40.0, unit="length", lo=0.0, hi=9000.0)
+
+    def __post_init__(self) -> None:
+        check(self, self.SECTION)
+
+
+@dataclass(frozen=True)
 class SolverSpec:
     """Numerical settings handed to :class:`solver.Simulation` (its defaults when not given).
 
@@ -486,17 +514,23 @@ class SolverSpec:
         Courant number of each step.
     reinit_every : int, optional
         Steps between reinitialisations of phi to a signed distance.
-    scheme : str, optional
-        Advection scheme name understood by the solver.
+    scheme : {"cubic", "bilinear"}, optional
+        Interpolation of the semi-Lagrangian backtrace.
+    max_dt : float, optional
+        Longest step in seconds ("10 min"); by default half the time between samples of
+        forcing that changes in time, else unlimited.
     """
 
     SECTION: ClassVar[str] = "solver"
-    cfl: float | None = param(kind="float", lo=0.0, hi=10.0, lo_open=True)
+    cfl: float | None = param(kind="float", lo=0.0, hi=4.0, lo_open=True)
     reinit_every: int | None = param(kind="int", lo=0, hi=100000)
     scheme: str | None = param(kind="str")
+    max_dt: float | None = param(unit="time", lo=0.0, lo_open=True)
 
     def __post_init__(self) -> None:
         check(self, self.SECTION)
+        if self.scheme is not None and self.scheme not in ("cubic", "bilinear"):
+            raise ScenarioError(f'solver.scheme = {self.scheme!r}; use "cubic" or "bilinear"')
 
     def kwargs(self) -> dict[str, Any]:
         """Return the settings that were given, as keyword arguments."""
@@ -520,7 +554,7 @@ class Scenario:
     start : datetime, optional
         Simulated clock at time 0 (a TOML date-time); by default the station series' first
         time, else :data:`DEFAULT_START`.
-    lake, grid, growth, drift, output, render, solver
+    lake, grid, growth, drift, output, render, solver, terrain
         The sections.
     seeds : tuple of SeedSpec
         Initial discs (``[[seeds]]``). With neither seeds nor a seed map, one patch is
@@ -543,6 +577,7 @@ class Scenario:
     output: OutputSpec = OutputSpec()
     render: RenderSpec = RenderSpec()
     solver: SolverSpec = SolverSpec()
+    terrain: TerrainSpec = TerrainSpec()
     source: str = "<scenario>"
 
     def __post_init__(self) -> None:
@@ -568,6 +603,7 @@ _SECTIONS = {
     "output": OutputSpec,
     "render": RenderSpec,
     "solver": SolverSpec,
+    "terrain": TerrainSpec,
 }
 _TOP = ["name", "start", "duration", "seeds", *_SECTIONS]
 

@@ -27,6 +27,7 @@ __all__ = [
     "lake_grid",
     "make_drift",
     "make_growth",
+    "make_terrain",
     "start_time",
 ]
 
@@ -295,10 +296,36 @@ def make_drift(
     return 0.0, 0.0
 
 
-def _terrain(domain: solver.Domain, projection: gis.Projection):
-    if not hasattr(gis, "terrain"):
+def make_terrain(scenario: Scenario, domain: solver.Domain, projection: gis.Projection):
+    """Return the land surface around the lake (heights not exaggerated), or None."""
+    spec = scenario.terrain
+    if not spec.show:
         return None
-    return None
+    if spec.dem is not None and not spec.dem.is_file():
+        raise ScenarioError(f"terrain DEM file {str(spec.dem)!r} not found")
+    return gis.terrain(
+        np.asarray(domain.solid),
+        domain.spacing,
+        domain.origin,
+        projection,
+        dem=spec.dem,
+        lake_level=spec.lake_level,
+        height=spec.height,
+    )
+
+
+def _max_dt(scenario: Scenario, drift: object) -> dict:
+    """Half the time between forcing samples, so that a still spell is not stepped over."""
+    if scenario.solver.max_dt is not None:
+        return {"max_dt": scenario.solver.max_dt}
+    times = None
+    if isinstance(drift, forcing.StationDrift):
+        times = drift.t
+    elif isinstance(drift, forcing.GriddedDrift) and drift.time_s is not None:
+        times = drift.time_s
+    if times is None or len(times) < 2:
+        return {}
+    return {"max_dt": 0.5 * float(np.min(np.diff(times)))}
 
 
 def build_case(scenario: Scenario) -> Case:
@@ -322,12 +349,14 @@ def build_case(scenario: Scenario) -> Case:
     domain, projection, lake_name = lake_grid(scenario)
     start = start_time(scenario)
     phi0 = initial_phi(scenario, domain, projection)
+    drift = make_drift(scenario, domain, projection, start)
+    settings = {**scenario.solver.kwargs(), **_max_dt(scenario, drift)}
     simulation = solver.Simulation(
         domain,
         phi0,
         growth=make_growth(scenario, domain, projection),
-        drift=make_drift(scenario, domain, projection, start),
-        **scenario.solver.kwargs(),
+        drift=drift,
+        **settings,
     )
     return Case(
         name=scenario.name or lake_name,
@@ -336,6 +365,6 @@ def build_case(scenario: Scenario) -> Case:
         lake_area_m2=domain.water_area(),
         output_times=scenario.output_times,
         start=start,
-        terrain=_terrain(domain, projection),
+        terrain=make_terrain(scenario, domain, projection),
         render=scenario.render.options(),
     )

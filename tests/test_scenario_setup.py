@@ -1,0 +1,133 @@
+"""From a scenario to a Case: lake grid, patches, growth, drift, terrain."""
+
+from __future__ import annotations
+
+import tomllib
+
+import numpy as np
+import pytest
+
+import solver
+from app import forcing
+from app.errors import ScenarioError
+from app.scenario import parse_scenario
+from app.setup import auto_seed, build_case, initial_phi, lake_grid, make_drift, make_growth
+
+BASE = """
+duration = "6 h"
+[lake]
+lake_at = [120.2, 31.2]
+[grid]
+cells = 60
+[terrain]
+show = false
+"""
+
+
+def scenario(extra: str = "", base: str = BASE, tmp=None):
+    return parse_scenario(tomllib.loads(base + extra), source="t.toml", base=tmp)
+
+
+@pytest.fixture(scope="module")
+def grid():
+    return lake_grid(scenario())
+
+
+def test_lake_grid_and_case(grid):
+    domain, projection, name = grid
+    assert max(domain.shape) == 60 and domain.solid.any() and (~domain.solid).any()
+    assert "GSHHG" in name
+    case = build_case(scenario('[[seeds]]\nlon = 120.2\nlat = 31.2\nradius = "3 km"\n'))
+    assert case.terrain is None
+    assert case.lake_area_m2 == pytest.approx(domain.water_area())
+    assert 2.0e9 < case.lake_area_m2 < 2.8e9  # Taihu is about 2,400 km^2
+    assert case.simulation.covered_area() == pytest.approx(np.pi * 3000**2, rel=0.15)
+    assert case.output_times[0] == 0 and case.output_times[-1] == 6 * 3600
+
+
+def test_automatic_seed_is_on_open_water(grid):
+    domain, projection, _ = grid
+    x, y, r = auto_seed(domain)
+    i, j = (round(v) for v in domain.index_of(x, y))
+    assert not domain.solid[j, i] and r >= 2 * domain.spacing[0]
+    phi = initial_phi(scenario(), domain, projection)
+    assert (phi < 0).sum() > 0
+
+
+def test_seed_outside_the_grid(grid):
+    domain, projection, _ = grid
+    with pytest.raises(ScenarioError, match=r"seed 1 \(lon 121.5000, lat 31.2000\) is outside"):
+        initial_phi(scenario("[[seeds]]\nlon = 121.5\nlat = 31.2\n"), domain, projection)
+
+
+def test_growth_raster_is_sampled_on_the_grid(grid, tmp_path):
+    domain, projection, _ = grid
+    (tmp_path / "g.asc").write_text(
+        "ncols 2\nnrows 2\nxllcorner 119.0\nyllcorner 30.0\ncellsize 2.0\n"
+        "NODATA_value -9999\n36 36\n36 36\n"
+    )
+    s = scenario('[growth]\nraster = "g.asc"\nunit = "m/h"\n', tmp=tmp_path)
+    growth = make_growth(s, domain, projection)
+    assert growth.shape == domain.shape
+    np.testing.assert_allclose(growth, 0.01)  # 36 m/h
+
+
+def test_drift_forms(grid, tmp_path):
+    domain, projection, _ = grid
+    start = None
+    ux, uy = make_drift(
+        scenario('[drift]\nspeed = "1 m/s"\ntowards = 90\n'), domain, projection, start
+    )
+    assert (ux, uy) == pytest.approx((1.0, 0.0), abs=1e-12)
+    ux, uy = make_drift(
+        scenario('[drift]\nwind_speed = "10 m/s"\nwind_from = 0\n'), domain, projection, start
+    )
+    assert (ux, uy) == pytest.approx((0.0, -0.3), abs=1e-12)  # a north wind drifts south
+    np.savez(
+        tmp_path / "f.npz",
+        lon=[119.0, 121.0],
+        lat=[30.0, 32.0],
+        u=np.full((2, 2), 0.2),
+        v=np.full((2, 2), -0.1),
+    )
+    ux, uy = make_drift(
+        scenario('[drift]\nfield = "f.npz"\nfield_factor = 0.5\n', tmp=tmp_path),
+        domain,
+        projection,
+        start,
+    )
+    assert ux.shape == domain.shape
+    np.testing.assert_allclose(ux, 0.1)
+    np.testing.assert_allclose(uy, -0.05)
+
+
+def test_station_drift_sets_the_clock_and_a_step_limit(tmp_path):
+    (tmp_path / "w.csv").write_text(
+        "time,speed,direction\n2021-05-30T08:00:00+08:00,5,180\n2021-05-30T09:00:00+08:00,5,180\n"
+    )
+    s = scenario('[[seeds]]\nlon = 120.2\nlat = 31.2\n[drift]\nstation = "w.csv"\n', tmp=tmp_path)
+    case = build_case(s)
+    assert case.start.isoformat() == "2021-05-30T08:00:00+08:00"
+    assert isinstance(case.simulation._drift_fn, forcing.StationDrift)
+    case.simulation.advance(600.0)
+    assert case.simulation.time == 600.0
+
+
+def test_image_without_world_file_needs_a_width(tmp_path):
+    import imageio.v3 as iio
+
+    picture = np.full((40, 40, 3), 255, np.uint8)
+    picture[8:32, 8:32] = (30, 60, 140)  # a blue square lake on white land
+    iio.imwrite(tmp_path / "lake.png", picture)
+    base = 'duration = "1 h"\n[lake]\nimage = "lake.png"\n'
+    with pytest.raises(ScenarioError, match=r"no world file; give lake.width"):
+        lake_grid(scenario("[grid]\ncells = 20\n", base=base, tmp=tmp_path))
+    domain, projection, _ = lake_grid(
+        scenario(
+            'width = "4 km"\ncenter = [120.0, 31.0]\n[grid]\ncells = 20\n', base=base, tmp=tmp_path
+        )
+    )
+    assert isinstance(domain, solver.Domain)
+    assert domain.spacing[0] == pytest.approx(200.0)
+    assert (projection.lon0, projection.lat0) == (120.0, 31.0)
+    assert 0.2 < (~domain.solid).mean() < 0.5  # the square is (24/40)^2 = 0.36 of the image

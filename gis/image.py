@@ -369,12 +369,17 @@ def _initial_labels(rgb: np.ndarray, valid: np.ndarray | None, hint: Any) -> np.
     return mask
 
 
-def segment_water(image: Any, hint: Any = None, *, iterations: int = 3) -> np.ndarray:
+def segment_water(
+    image: Any, hint: Any = None, *, iterations: int = 3, max_pixels: int = 4_000_000
+) -> np.ndarray:
     """Segment water from land in a top-view image with GrabCut (paper eq. 1).
 
-    GrabCut is started automatically from two colour clusters (k-means in Lab): the
-    bluer, darker one is probable water, the other probable land. This suits an ordinary
-    top view where water has a colour of its own; on harder images a hint helps.
+    GrabCut is started automatically: the colours are grouped in four clusters (k-means in
+    Lab, seeded); clusters that are rare on the image's edge - where the land around a
+    lake is - are probable water, the others probable land (if none is rare there, the
+    bluest, darkest cluster is water). This suits an ordinary top view of a lake where
+    water has colours of its own; for a crop inside a lake, or other hard images, a hint
+    helps.
 
     Parameters
     ----------
@@ -388,6 +393,9 @@ def segment_water(image: Any, hint: Any = None, *, iterations: int = 3) -> np.nd
         ``cv2.GC_*``); or water seed points, an (n, 2) array of (col, row).
     iterations : int
         GrabCut iterations (default 3).
+    max_pixels : int
+        Larger images are segmented on a copy scaled down to this many pixels and the
+        result scaled back (GrabCut takes about 2 s per million pixels).
 
     Returns
     -------
@@ -413,6 +421,13 @@ def segment_water(image: Any, hint: Any = None, *, iterations: int = 3) -> np.nd
                 "a hint"
             )
         mask = _initial_labels(rgb, valid, hint)
+        h, w = mask.shape
+        small = h * w > max_pixels
+        if small:
+            f = np.sqrt(max_pixels / (h * w))
+            size = (max(2, int(w * f)), max(2, int(h * f)))
+            rgb = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
+            mask = cv2.resize(mask, size, interpolation=cv2.INTER_NEAREST)
         bgd, fgd = np.zeros((1, 65)), np.zeros((1, 65))
         fg = (mask == cv2.GC_FGD) | (mask == cv2.GC_PR_FGD)
         if fg.all() or not fg.any():
@@ -423,6 +438,9 @@ def segment_water(image: Any, hint: Any = None, *, iterations: int = 3) -> np.nd
             except cv2.error as exc:  # pragma: no cover - OpenCV refusing a mask
                 raise GISError(f"{where}: GrabCut failed ({exc}); try another hint") from None
             water = (mask == cv2.GC_FGD) | (mask == cv2.GC_PR_FGD)
+        if small:
+            water = cv2.resize(water.astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST)
+            water = water.astype(bool)
     if valid is not None:
         water &= valid
     if water.mean() < 1e-4:

@@ -138,6 +138,13 @@ def test_segment_synthetic_lake(synthetic):
     assert iou(water, truth) > 0.97
 
 
+def test_segment_large_image_on_a_scaled_copy(synthetic):
+    rgb, truth = synthetic
+    water = segment_water(rgb, max_pixels=20_000)
+    assert water.shape == truth.shape
+    assert iou(water, truth) > 0.95
+
+
 def test_voxelize_synthetic_lake_known_answer(synthetic):
     rgb, truth = synthetic
     solid = voxelize_image(rgb, (60, 80))

@@ -60,6 +60,7 @@ class _Movie:
                     (width, height),
                     fps=self.fps,
                     codec="libx264",
+                    quality=7,  # H.264 CRF 15: the thin front line stays sharp
                     pix_fmt_out="yuv420p",
                     macro_block_size=1,
                     ffmpeg_log_level="error",

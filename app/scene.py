@@ -96,9 +96,10 @@ def caption(case: Case, time: float, area_m2: float) -> str:
         Three lines of text.
     """
     when = case.start + timedelta(seconds=float(time))
+    clock = f"{when:%Y-%m-%d %H:%M}" + (f" {when:%Z}" if when.tzinfo is not None else "")
     percent = 100.0 * area_m2 / case.lake_area_m2 if case.lake_area_m2 > 0 else 0.0
     return (
-        f"{case.name}\n{when:%Y-%m-%d %H:%M}\n"
+        f"{case.name}\n{clock}\n"
         f"bloom {area_m2 / 1e6:,.2f} km\u00b2 ({percent:.1f} % of the lake)"
     )
 

@@ -97,7 +97,8 @@ class Player:
             target = self.times[self.computed]
             if target > sim.time:
                 sim.advance(float(target - sim.time))
-            self._phi.append(np.array(sim.phi, dtype=float, copy=True))
+            # float32 is plenty for display and halves the cache
+            self._phi.append(np.array(sim.phi, dtype=np.float32, copy=True))
             self._area.append(float(sim.covered_area()))
 
     def state(self) -> tuple[np.ndarray, float, float]:

@@ -301,3 +301,12 @@ def test_terrain_is_drawn_exaggerated_and_coloured_by_height():
         assert bloom_mask(s.screenshot()).sum() > 50
     finally:
         s.close()
+
+
+def test_caption_names_the_time_zone_of_an_aware_start():
+    from dataclasses import replace
+    from datetime import timedelta, timezone
+
+    case = make_case()
+    case = replace(case, start=datetime(2021, 5, 30, 8, 0, tzinfo=timezone(timedelta(hours=8))))
+    assert "2021-05-30 09:00 UTC+08:00" in caption(case, 3600.0, 0.0)

@@ -9,7 +9,7 @@ rows and columns. Grid indices are [j, i] with i along x. ``layer`` classifies p
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 __all__ = [
     "TILE",
@@ -24,7 +24,10 @@ __all__ = [
     "gradient_error",
 ]
 
-TILE = 16
+TILE = 8
+#: Run the tile loops on several threads. Off: on a busy 2-core machine the threads cost
+#: more than they save for a narrow band (measured: 10 ms per parallel region).
+PARALLEL = False
 
 
 @njit(cache=True)
@@ -34,12 +37,12 @@ def _bounds(tiles, t, ny, nx):
     return j0, min(j0 + TILE, ny), i0, min(i0 + TILE, nx)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=PARALLEL)
 def extrapolate_into_solid(phi, layer, tiles, nlayers):
     """Extend phi into the first ``nlayers`` solid layers by averaging the layer before."""
     ny, nx = phi.shape
     for k in range(1, nlayers + 1):
-        for t in range(tiles.shape[0]):
+        for t in prange(tiles.shape[0]):
             j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
             for j in range(j0, j1):
                 for i in range(i0, i1):
@@ -71,22 +74,26 @@ def _drift_at(dux, duy, uniform, j, i):
 
 
 @njit(cache=True)
-def is_held(layer, dux, duy, d_uniform, j, i):
-    """Whether water point (j, i) is next to land that the drift pushes it onto."""
-    if layer[j, i] != 0:
+def is_held(shore, dux, duy, d_uniform, j, i):
+    """Whether water point (j, i) is next to land that the drift pushes it onto.
+
+    ``shore`` holds, for water points, bit 1 for land to the east (i + 1), 2 west, 4 north
+    (j + 1), 8 south.
+    """
+    s = shore[j, i]
+    if s == 0:
         return False
-    ny, nx = layer.shape
     vx, vy = _drift_at(dux, duy, d_uniform, j, i)
     return (
-        (i < nx - 1 and layer[j, i + 1] != 0 and vx > 0.0)
-        or (i > 0 and layer[j, i - 1] != 0 and vx < 0.0)
-        or (j < ny - 1 and layer[j + 1, i] != 0 and vy > 0.0)
-        or (j > 0 and layer[j - 1, i] != 0 and vy < 0.0)
+        ((s & 1) != 0 and vx > 0.0)
+        or ((s & 2) != 0 and vx < 0.0)
+        or ((s & 4) != 0 and vy > 0.0)
+        or ((s & 8) != 0 and vy < 0.0)
     )
 
 
-@njit(cache=True)
-def velocity(phi, layer, tiles, dx, dy, growth, g_uniform, dux, duy, d_uniform, ux, uy):
+@njit(cache=True, parallel=PARALLEL)
+def velocity(phi, layer, tiles, dx, dy, growth, g_uniform, dux, duy, d_uniform, width, ux, uy):
     """Velocity u = growth * grad(phi)/|grad(phi)| + drift (equation 4), with solid walls.
 
     Interior solid points get the solid's velocity (zero); boundary solid points get the
@@ -94,7 +101,7 @@ def velocity(phi, layer, tiles, dx, dy, growth, g_uniform, dux, duy, d_uniform, 
     between them, and keep the tangential one (slip, equations 6-8).
     """
     ny, nx = phi.shape
-    for t in range(tiles.shape[0]):
+    for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(j0, j1):
             jm = max(j - 1, 0)
@@ -106,6 +113,12 @@ def velocity(phi, layer, tiles, dx, dy, growth, g_uniform, dux, duy, d_uniform, 
                     continue
                 im = max(i - 1, 0)
                 ip = min(i + 1, nx - 1)
+                p = phi[j, i]
+                if (abs(p) >= width and phi[j, im] == p and phi[j, ip] == p
+                        and phi[jm, i] == p and phi[jp, i] == p):
+                    # Clamped, far from the front: no gradient, the drift alone.
+                    ux[j, i], uy[j, i] = _drift_at(dux, duy, d_uniform, j, i)
+                    continue
                 gx = (phi[j, ip] - phi[j, im]) / ((ip - im) * dx) if ip > im else 0.0
                 gy = (phi[jp, i] - phi[jm, i]) / ((jp - jm) * dy) if jp > jm else 0.0
                 norm = np.sqrt(gx * gx + gy * gy)
@@ -116,7 +129,7 @@ def velocity(phi, layer, tiles, dx, dy, growth, g_uniform, dux, duy, d_uniform, 
                     vy += g * gy / norm
                 ux[j, i] = vx
                 uy[j, i] = vy
-    for t in range(tiles.shape[0]):
+    for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(j0, j1):
             for i in range(i0, i1):
@@ -141,18 +154,20 @@ def velocity(phi, layer, tiles, dx, dy, growth, g_uniform, dux, duy, d_uniform, 
 
 
 @njit(cache=True)
+def _cell(x, n):
+    """Clamp ``x`` to [0, n - 1]; return the cell index (at most n - 2) and the fraction."""
+    x = min(max(x, 0.0), n - 1.0)
+    i = min(int(x), n - 2)
+    return i, x - i
+
+
+@njit(cache=True)
 def _bilinear(a, x, y):
     ny, nx = a.shape
-    x = min(max(x, 0.0), nx - 1.0)
-    y = min(max(y, 0.0), ny - 1.0)
-    i = min(int(x), nx - 2) if nx > 1 else 0
-    j = min(int(y), ny - 2) if ny > 1 else 0
-    fx = x - i
-    fy = y - j
-    i1 = min(i + 1, nx - 1)
-    j1 = min(j + 1, ny - 1)
-    return (1.0 - fy) * ((1.0 - fx) * a[j, i] + fx * a[j, i1]) + fy * (
-        (1.0 - fx) * a[j1, i] + fx * a[j1, i1]
+    i, fx = _cell(x, nx)
+    j, fy = _cell(y, ny)
+    return (1.0 - fy) * ((1.0 - fx) * a[j, i] + fx * a[j, i + 1]) + fy * (
+        (1.0 - fx) * a[j + 1, i] + fx * a[j + 1, i + 1]
     )
 
 
@@ -169,29 +184,32 @@ def _cr_weights(f):
 
 
 @njit(cache=True)
-def _cubic(a, x, y):
-    """Catmull-Rom bicubic interpolation (third order), indices clamped at the edges."""
-    ny, nx = a.shape
-    x = min(max(x, 0.0), nx - 1.0)
-    y = min(max(y, 0.0), ny - 1.0)
-    i = min(int(x), nx - 2) if nx > 1 else 0
-    j = min(int(y), ny - 2) if ny > 1 else 0
-    wx0, wx1, wx2, wx3 = _cr_weights(x - i)
-    wy0, wy1, wy2, wy3 = _cr_weights(y - j)
-    ia = max(i - 1, 0)
-    ib = min(i + 1, nx - 1)
-    ic = min(i + 2, nx - 1)
-    out = 0.0
-    for k in range(4):
-        jj = min(max(j - 1 + k, 0), ny - 1)
-        row = wx0 * a[jj, ia] + wx1 * a[jj, i] + wx2 * a[jj, ib] + wx3 * a[jj, ic]
-        w = wy0 if k == 0 else (wy1 if k == 1 else (wy2 if k == 2 else wy3))
-        out += w * row
-    return out
+def _row(a, j, ia, i, ib, ic, w0, w1, w2, w3):
+    return w0 * a[j, ia] + w1 * a[j, i] + w2 * a[j, ib] + w3 * a[j, ic]
 
 
 @njit(cache=True)
-def advect(phi, out, ux, uy, layer, tiles, dx, dy, dt, cubic, growth, g_uniform,
+def _cubic(a, x, y):
+    """Catmull-Rom bicubic interpolation (third order), indices clamped at the edges."""
+    ny, nx = a.shape
+    i, fx = _cell(x, nx)
+    j, fy = _cell(y, ny)
+    wx0, wx1, wx2, wx3 = _cr_weights(fx)
+    wy0, wy1, wy2, wy3 = _cr_weights(fy)
+    ia = max(i - 1, 0)
+    ic = min(i + 2, nx - 1)
+    ja = max(j - 1, 0)
+    jc = min(j + 2, ny - 1)
+    return (
+        wy0 * _row(a, ja, ia, i, i + 1, ic, wx0, wx1, wx2, wx3)
+        + wy1 * _row(a, j, ia, i, i + 1, ic, wx0, wx1, wx2, wx3)
+        + wy2 * _row(a, j + 1, ia, i, i + 1, ic, wx0, wx1, wx2, wx3)
+        + wy3 * _row(a, jc, ia, i, i + 1, ic, wx0, wx1, wx2, wx3)
+    )
+
+
+@njit(cache=True, parallel=PARALLEL)
+def advect(phi, out, ux, uy, shore, tiles, dx, dy, dt, cubic, growth, g_uniform,
            dux, duy, d_uniform, width):
     """Semi-Lagrangian step (equation 5) with a midpoint (RK2) backtrace.
 
@@ -201,49 +219,68 @@ def advect(phi, out, ux, uy, layer, tiles, dx, dy, dt, cubic, growth, g_uniform,
     so there the value may only fall, except for the growth (or die-off) term.
     """
     ny, nx = phi.shape
-    for t in range(tiles.shape[0]):
+    sx = dt / dx
+    sy = dt / dy
+    for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(j0, j1):
             for i in range(i0, i1):
-                hx = 0.5 * dt * ux[j, i] / dx
-                hy = 0.5 * dt * uy[j, i] / dy
-                mx = _bilinear(ux, i - hx, j - hy)
-                my = _bilinear(uy, i - hx, j - hy)
-                x0 = i - dt * mx / dx
-                y0 = j - dt * my / dy
+                p = phi[j, i]
+                if abs(p) >= width and shore[j, i] == 0:
+                    # Far from the front: if the foot's cell is clamped alike, so is this.
+                    ci, fx = _cell(i - sx * ux[j, i], nx)
+                    cj, fy = _cell(j - sy * uy[j, i], ny)
+                    if (phi[cj, ci] == p and phi[cj, ci + 1] == p and phi[cj + 1, ci] == p
+                            and phi[cj + 1, ci + 1] == p):
+                        out[j, i] = p
+                        continue
+                xm = i - 0.5 * sx * ux[j, i]
+                ym = j - 0.5 * sy * uy[j, i]
+                ci, fx = _cell(xm, nx)
+                cj, fy = _cell(ym, ny)
+                w00 = (1.0 - fx) * (1.0 - fy)
+                w10 = fx * (1.0 - fy)
+                w01 = (1.0 - fx) * fy
+                w11 = fx * fy
+                mx = (w00 * ux[cj, ci] + w10 * ux[cj, ci + 1] + w01 * ux[cj + 1, ci]
+                      + w11 * ux[cj + 1, ci + 1])
+                my = (w00 * uy[cj, ci] + w10 * uy[cj, ci + 1] + w01 * uy[cj + 1, ci]
+                      + w11 * uy[cj + 1, ci + 1])
+                x0 = i - sx * mx
+                y0 = j - sy * my
                 if cubic:
                     v = _cubic(phi, x0, y0)
                 else:
                     v = _bilinear(phi, x0, y0)
-                if is_held(layer, dux, duy, d_uniform, j, i):
+                if shore[j, i] != 0 and is_held(shore, dux, duy, d_uniform, j, i):
                     g = growth[0, 0] if g_uniform else growth[j, i]
                     v = min(v, phi[j, i] - g * dt)
                 out[j, i] = min(max(v, -width), width)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=PARALLEL)
 def copy_tiles(src, dst, tiles):
     """Copy ``src`` into ``dst`` on the tiles."""
     ny, nx = src.shape
-    for t in range(tiles.shape[0]):
+    for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(j0, j1):
             for i in range(i0, i1):
                 dst[j, i] = src[j, i]
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=PARALLEL)
 def clamp_band(phi, tiles, width):
     """Clamp phi to +/- ``width`` on the tiles."""
     ny, nx = phi.shape
-    for t in range(tiles.shape[0]):
+    for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(j0, j1):
             for i in range(i0, i1):
                 phi[j, i] = min(max(phi[j, i], -width), width)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=PARALLEL)
 def clamp_solid(phi, layer, tiles, eps, width):
     """Make phi > 0 on every solid point of the tiles: land is never covered.
 
@@ -252,7 +289,7 @@ def clamp_solid(phi, layer, tiles, eps, width):
     first land point, where the shore is.
     """
     ny, nx = phi.shape
-    for t in range(tiles.shape[0]):
+    for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(j0, j1):
             for i in range(i0, i1):
@@ -272,12 +309,12 @@ def clamp_solid(phi, layer, tiles, eps, width):
                 phi[j, i] = min(v, width)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=PARALLEL)
 def active_tiles(phi, tiles, width, flags):
     """Set ``flags[tile]`` to 1 where some |phi| < ``width`` on it, else 0."""
     ny, nx = phi.shape
     lim = width * (1.0 - 1e-6)
-    for t in range(tiles.shape[0]):
+    for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         f = 0
         for j in range(j0, j1):
@@ -290,13 +327,13 @@ def active_tiles(phi, tiles, width, flags):
         flags[tiles[t, 0], tiles[t, 1]] = f
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=PARALLEL)
 def gradient_error(phi, tiles, dx, dy, near):
     """Mean of ||grad(phi)| - 1| over the points with |phi| < ``near`` (0 when none)."""
     ny, nx = phi.shape
     total = 0.0
     count = 0
-    for t in range(tiles.shape[0]):
+    for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(max(j0, 1), min(j1, ny - 1)):
             for i in range(max(i0, 1), min(i1, nx - 1)):

@@ -38,8 +38,10 @@ def _crossing(pa, pb):
 
 
 @njit(cache=True)
-def _quad_segments(p00, p10, p11, p01, seg):
+def _quad_segments(p00, p10, p11, p01, seg, ex, ey, cut):
     """Write the quad's interface segments (unit-square coordinates) to ``seg``; return count.
+
+    ``ex``, ``ey``, ``cut`` are scratch arrays of 4 (edge crossings).
 
     Inside is phi <= 0. Edges: 0 bottom (00-10), 1 right (10-11), 2 top (01-11), 3 left
     (00-01). A saddle is split by the sign of the centre value.
@@ -48,9 +50,8 @@ def _quad_segments(p00, p10, p11, p01, seg):
     s10 = p10 <= 0.0
     s11 = p11 <= 0.0
     s01 = p01 <= 0.0
-    ex = np.empty(4)
-    ey = np.empty(4)
-    cut = np.zeros(4, dtype=np.bool_)
+    for e in range(4):
+        cut[e] = False
     if s00 != s10:
         ex[0] = _crossing(p00, p10)
         ey[0] = 0.0
@@ -93,7 +94,7 @@ def _quad_segments(p00, p10, p11, p01, seg):
 
 
 @njit(cache=True)
-def reinit_tiles(phi, work, tiles, mask, dx, dy, width, layer, dux, duy, d_uniform, hold):
+def reinit_tiles(phi, work, tiles, mask, dx, dy, width, shore, dux, duy, d_uniform, hold):
     """Replace phi on the tiles by the signed distance to its own zero contour.
 
     Parameters
@@ -110,8 +111,8 @@ def reinit_tiles(phi, work, tiles, mask, dx, dy, width, layer, dux, duy, d_unifo
         Spacing in metres.
     width : float
         Band half-width in metres; distances are clamped to it.
-    layer, dux, duy, d_uniform
-        Solid classification and drift (see :func:`_kernels.advect`).
+    shore, dux, duy, d_uniform
+        Shore codes and drift (see :func:`_kernels.is_held`).
     hold : bool
         When True, a covered water point that the drift holds against the shore keeps its
         value if that is more negative, so that a patch held there does not fade.
@@ -126,13 +127,16 @@ def reinit_tiles(phi, work, tiles, mask, dx, dy, width, layer, dux, duy, d_unifo
     rx = int(np.ceil(width / dx)) + 1
     ry = int(np.ceil(width / dy)) + 1
     seg = np.empty((2, 4))
+    ex = np.empty(4)
+    ey = np.empty(4)
+    cut = np.zeros(4, dtype=np.bool_)
     for t in range(tiles.shape[0]):
         j0 = tiles[t, 0] * TILE
         i0 = tiles[t, 1] * TILE
         for j in range(j0, min(j0 + TILE, ny - 1)):
             for i in range(i0, min(i0 + TILE, nx - 1)):
                 n = _quad_segments(phi[j, i], phi[j, i + 1], phi[j + 1, i + 1],
-                                   phi[j + 1, i], seg)
+                                   phi[j + 1, i], seg, ex, ey, cut)
                 for s in range(n):
                     ax = seg[s, 0] * dx
                     ay = seg[s, 1] * dy
@@ -154,7 +158,7 @@ def reinit_tiles(phi, work, tiles, mask, dx, dy, width, layer, dux, duy, d_unifo
                 d = np.sqrt(work[j, i])
                 if phi[j, i] > 0.0:
                     phi[j, i] = d
-                elif not (hold and is_held(layer, dux, duy, d_uniform, j, i)):
+                elif not (hold and is_held(shore, dux, duy, d_uniform, j, i)):
                     phi[j, i] = -d
                 else:
                     phi[j, i] = min(phi[j, i], -d)

@@ -122,7 +122,9 @@ class Simulation:
         self._h = min(dx, dy)
         cells = max(BAND_CELLS, int(np.ceil(self.cfl)) + 3)
         self.width = cells * self._h
-        self._rings = 1 + int(np.ceil((cells + self.cfl + 2) / _kernels.TILE))
+        # Tiles within reach of the front by the next step: one ring around the active
+        # ones covers cells + cfl cells beyond them.
+        self._rings = int(np.ceil((cells + self.cfl) / _kernels.TILE))
         self.reinits = 0
 
         # State: phi lives in the grid's point data (x fastest), viewed as (ny, nx).
@@ -134,6 +136,7 @@ class Simulation:
         self._ux = np.zeros(shape, dtype=self.dtype)
         self._uy = np.zeros(shape, dtype=self.dtype)
         self._layer = domain.layer
+        self._shore = domain.shore
 
         init = np.clip(arr.astype(self.dtype), -self.width, self.width)
         self.phi[...] = init
@@ -141,7 +144,7 @@ class Simulation:
         self._flags = np.ones(_band.tile_shape(shape), dtype=np.uint8)
         none = np.zeros((1, 1), dtype=self.dtype)
         reinit_tiles(self.phi, self._work, tiles, self._flags, dx, dy, self.width,
-                     self._layer, none, none, True, False)
+                     self._shore, none, none, True, False)
         _kernels.clamp_solid(self.phi, self._layer, tiles, self._eps, self.width)
         _kernels.active_tiles(self.phi, tiles, self.width, self._flags)
         self.time = 0.0
@@ -257,8 +260,8 @@ class Simulation:
             phi, work, layer = self.phi, self._work, self._layer
             _kernels.extrapolate_into_solid(phi, layer, tiles, SOLID_LAYERS)
             _kernels.velocity(phi, layer, tiles, dx, dy, self._growth, self._g_uniform,
-                              dux, duy, d_uniform, self._ux, self._uy)
-            _kernels.advect(phi, work, self._ux, self._uy, layer, tiles, dx, dy, dt,
+                              dux, duy, d_uniform, self.width, self._ux, self._uy)
+            _kernels.advect(phi, work, self._ux, self._uy, self._shore, tiles, dx, dy, dt,
                             self.scheme == "cubic", self._growth, self._g_uniform,
                             dux, duy, d_uniform, self.width)
             _kernels.copy_tiles(work, phi, tiles)
@@ -266,7 +269,7 @@ class Simulation:
                 err = _kernels.gradient_error(phi, tiles, dx, dy, 2.0 * self._h)
                 if err > REINIT_TOL:
                     mask = proc.astype(np.uint8)
-                    reinit_tiles(phi, work, tiles, mask, dx, dy, self.width, layer,
+                    reinit_tiles(phi, work, tiles, mask, dx, dy, self.width, self._shore,
                                  dux, duy, d_uniform, True)
                     self.reinits += 1
             _kernels.clamp_solid(phi, layer, tiles, self._eps, self.width)

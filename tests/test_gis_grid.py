@@ -179,7 +179,7 @@ def test_rasterize_area_within_one_percent_at_1000_cells(osm_grid, osm):
     assert max(solid.shape) == 1000
     water = (~solid).sum() * spacing**2
     assert water / geodesic_area(osm) == pytest.approx(1.0, abs=0.01)
-    assert water / geodesic_area(osm) == pytest.approx(1.0, abs=0.002)  # in practice
+    assert water / geodesic_area(osm) == pytest.approx(1.0, abs=0.001)  # in practice
 
 
 def test_rasterize_gshhg_taihu_fast():

@@ -4,6 +4,18 @@ Data flows one way (gis -> solver -> app): this package imports neither solver n
 Everything is in lon/lat WGS84 on the way in and in local metres (an azimuthal equidistant
 projection about the lake) on the way out; grids follow DESIGN.md (arrays (ny, nx), row 0
 south, ``solid`` True on land).
+
+Outlines and the boundary grid::
+
+    outline = gis.lake_at(120.2, 31.2)            # or gis.read_outline("lake.geojson")
+    projection = gis.Projection.for_outline(outline)
+    solid, spacing, origin = gis.rasterize(outline, projection, cells=1000)
+
+The image path (paper section IV): ``gis.voxelize_image(image, cells)``, or for a
+georeferenced image ``gis.voxelize_geoimage(gis.read_image(path, crs=...), projection,
+solid.shape, spacing, origin)``. Observed blooms: ``gis.read_bloom_map(...)`` -> bool mask.
+Terrain: ``gis.terrain(solid, spacing, origin, projection, dem=...)`` -> pyvista surface.
+Bad input raises :class:`gis.GISError` (a ``ValueError``) naming the file or value and the fix.
 """
 
 from __future__ import annotations

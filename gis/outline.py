@@ -151,6 +151,33 @@ class Outline:
         object.__setattr__(self, "polygons", tuple(polygons))
         object.__setattr__(self, "source", str(self.source))
 
+    @classmethod
+    def from_rings(
+        cls,
+        exterior: np.ndarray,
+        holes: tuple[np.ndarray, ...] | list[np.ndarray] = (),
+        *,
+        source: str = "",
+        name: str = "",
+    ) -> Outline:
+        """Build a one-polygon outline from an exterior ring and its island rings.
+
+        Parameters
+        ----------
+        exterior : array_like
+            (n, 2) lon/lat of the shore.
+        holes : sequence of array_like
+            (m, 2) lon/lat of each island.
+        source, name : str
+            As for :class:`Outline`.
+
+        Returns
+        -------
+        Outline
+            The outline.
+        """
+        return cls(((exterior, tuple(holes)),), source=source, name=name)
+
     @property
     def exteriors(self) -> list[np.ndarray]:
         """The exterior rings (shores), each (n, 2) lon/lat, counter-clockwise."""

@@ -136,6 +136,13 @@ def test_shapefile_written_here_lonlat_and_prj(tmp_path):
     assert outline.bounds == pytest.approx((120.0, 31.0, 120.1, 31.1))
 
 
+def test_from_rings_and_read_only():
+    outline = Outline.from_rings(np.array(SQUARE), [np.array(HOLE)], source="made", name="sq")
+    assert len(outline.holes) == 1 and outline.name == "sq" and outline.source == "made"
+    with pytest.raises(ValueError, match="read-only"):
+        outline.exteriors[0][0, 0] = 0.0
+
+
 def test_geodesic_area_engines_agree():
     outline = lake_at(120.2, 31.2)
     a = geodesic_area(outline)

@@ -99,8 +99,7 @@ def caption(case: Case, time: float, area_m2: float) -> str:
     clock = f"{when:%Y-%m-%d %H:%M}" + (f" {when:%Z}" if when.tzinfo is not None else "")
     percent = 100.0 * area_m2 / case.lake_area_m2 if case.lake_area_m2 > 0 else 0.0
     return (
-        f"{case.name}\n{clock}\n"
-        f"bloom {area_m2 / 1e6:,.2f} km\u00b2 ({percent:.1f} % of the lake)"
+        f"{case.name}\n{clock}\nbloom {area_m2 / 1e6:,.2f} km\u00b2 ({percent:.1f} % of the lake)"
     )
 
 
@@ -170,6 +169,42 @@ def _fit_oblique(
             low = mid
     middle = extent(high)[2]
     return high, middle + 0.06
+
+
+def _segments(cells: np.ndarray) -> np.ndarray:
+    """Split a VTK lines array ``[n, id0, ..., id(n-1), n, ...]`` into point pairs (m, 2)."""
+    pairs = []
+    k = 0
+    while k < cells.size:
+        count = int(cells[k])
+        ids = cells[k + 1 : k + 1 + count]
+        pairs.append(np.column_stack([ids[:-1], ids[1:]]))
+        k += 1 + count
+    return np.vstack(pairs) if pairs else np.empty((0, 2), dtype=np.int64)
+
+
+def _skirt(surface: pv.PolyData, bottom: float) -> pv.PolyData | None:
+    """Side walls from the rim of ``surface`` down to ``z = bottom`` (a block, not a sheet).
+
+    The walls take the rim's ``"rgb"`` colours, darkened; None when there is no rim.
+    """
+    rim = surface.extract_feature_edges(
+        boundary_edges=True, feature_edges=False, manifold_edges=False, non_manifold_edges=False
+    )
+    if rim.n_lines == 0:
+        return None
+    lines = _segments(np.asarray(rim.lines))
+    n = rim.n_points
+    top = np.asarray(rim.points, dtype=float)
+    low = top.copy()
+    low[:, 2] = np.minimum(bottom, top[:, 2])
+    faces = np.column_stack(
+        [np.full(len(lines), 4), lines[:, 0], lines[:, 1], lines[:, 1] + n, lines[:, 0] + n]
+    ).ravel()
+    walls = pv.PolyData(np.vstack([top, low]), faces=faces)
+    rgb = np.asarray(rim.point_data["rgb"], dtype=float) * 0.75
+    walls.point_data["rgb"] = np.round(np.vstack([rgb, rgb * 0.8])).astype(np.uint8)
+    return walls
 
 
 def _quad(bounds: tuple[float, float, float, float], z: float) -> pv.PolyData:
@@ -274,6 +309,9 @@ class Scene:
             self.plotter.add_mesh(
                 land, scalars="rgb", rgb=True, smooth_shading=True, name="terrain"
             )
+            skirt = _skirt(land, -self._lift)
+            if skirt is not None:
+                self.plotter.add_mesh(skirt, scalars="rgb", rgb=True, name="terrain_sides")
             return
         if not self._solid.any():
             return

@@ -291,6 +291,8 @@ def test_terrain_is_drawn_exaggerated_and_coloured_by_height():
         top = case.terrain.bounds[5]
         assert mesh.bounds[5] == pytest.approx(top * case.render.vertical_exaggeration)
         assert mesh.bounds[4] < 0  # the lake bed stays under the water
+        sides = s.plotter.actors["terrain_sides"].mapper.dataset
+        assert sides.n_cells > 0 and sides.bounds[4] < 0 < sides.bounds[5]
         rgb = mesh.point_data["rgb"]
         assert len(np.unique(rgb, axis=0)) > 10  # a colour map, not one colour
         image = s.screenshot()

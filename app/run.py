@@ -74,23 +74,20 @@ def snapshot(case: Case) -> pv.ImageData:
 
 
 def _progress(total: float, quiet: bool):
+    """Return a progress bar in simulated hours and the ``on_step`` callback that drives it."""
     bar = tqdm(
-        total=round(total),
-        unit="s",
-        unit_scale=True,
-        desc="simulating",
+        total=total / 3600.0,
+        desc="bloomfront",
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} h simulated "
+        "[{elapsed}<{remaining}]",
         disable=quiet,
         leave=False,
         delay=0.5,
         dynamic_ncols=True,
     )
-    done = [0]
 
     def on_step(sim) -> None:
-        now = round(sim.time)
-        if now > done[0]:
-            bar.update(now - done[0])
-            done[0] = now
+        bar.update(min(sim.time / 3600.0, bar.total) - bar.n)
 
     return bar, on_step
 

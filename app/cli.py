@@ -83,6 +83,11 @@ def _add_options(p: argparse.ArgumentParser) -> None:
         metavar="FILE",
         help="top-view picture of the lake (with a world file)",
     )
+    p.add_argument(
+        "--crs",
+        metavar="CRS",
+        help="CRS of the --image world file, such as EPSG:32651 (default lon/lat)",
+    )
     p.add_argument("--duration", metavar="TIME", help='simulated time, such as "2 days"')
     p.add_argument(
         "--cells", type=_positive_int, metavar="N", help="grid cells along the lake's longer side"
@@ -140,10 +145,14 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
     scenario = default_scenario() if args.scenario is None else load_scenario(args.scenario)
     changes: dict = {}
     if args.lake is not None or args.lake_at is not None or args.image is not None:
-        changes["lake"] = LakeSpec(file=args.lake, lake_at=args.lake_at, image=args.image)
+        changes["lake"] = LakeSpec(
+            file=args.lake, lake_at=args.lake_at, image=args.image, crs=args.crs
+        )
         if args.scenario is None:  # the default's seeds are in Taihu: seed the new lake
             changes["seeds"] = ()
             changes["name"] = ""
+    if args.crs is not None and args.image is None:
+        raise ScenarioError("--crs goes with --image (the CRS of its world file)")
     if args.duration is not None:
         changes["duration"] = units.parse(args.duration, "time", name="--duration")
         if changes["duration"] <= 0:

@@ -201,6 +201,43 @@ def test_lake_at_option(tmp_path):
     assert len(read_area(out / "area.csv")) == 2
 
 
+def test_image_option_with_a_world_file(tmp_path, capsys):
+    yy, xx = np.mgrid[0:60, 0:60]
+    picture = np.full((60, 60, 3), 250, np.uint8)
+    picture[np.hypot(xx - 30, yy - 30) < 22] = (25, 55, 130)  # a round blue lake
+    iio.imwrite(tmp_path / "lake.png", picture)
+    (tmp_path / "lake.pgw").write_text("0.001\n0\n0\n-0.001\n120.0\n31.06\n")
+    out = tmp_path / "out"
+    rc = main(
+        [
+            "run",
+            "--image",
+            str(tmp_path / "lake.png"),
+            "--out",
+            str(out),
+            "--cells",
+            "40",
+            "--frames",
+            "2",
+            "--duration",
+            "2 h",
+            "--size",
+            "64x48",
+            "--movie",
+            str(tmp_path / "m.gif"),
+            "--fps",
+            "2",
+            "--quiet",
+        ]
+    )
+    assert rc == 0, capsys.readouterr().err
+    feature = json.loads((out / "fronts.geojson").read_text())["features"][0]
+    ring = np.array(feature["geometry"]["coordinates"][0])
+    assert np.all((120.0 < ring[:, 0]) & (ring[:, 0] < 120.06))
+    assert np.all((31.0 < ring[:, 1]) & (ring[:, 1] < 31.06))
+    assert (tmp_path / "m.gif").stat().st_size > 0
+
+
 def test_view_hands_the_case_to_the_viewer(monkeypatch, tmp_path):
     import app.viewer
 
@@ -247,6 +284,8 @@ lat = 31.5
         (None, ["--lake", "missing.geojson"], ["missing.geojson"]),
         (None, ["--frames", "1"], ["--frames 1 must be 2 or more"]),
         (None, ["--bogus"], ["unrecognized arguments: --bogus"]),
+        (None, ["--crs", "EPSG:32651"], ["--crs goes with --image"]),
+        (None, ["--lake", "a.geojson", "--lake-at", "1,2"], ["not allowed with argument"]),
     ],
 )
 def test_bad_input(tmp_path, monkeypatch, capsys, scenario, args, patterns):

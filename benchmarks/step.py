@@ -4,7 +4,8 @@ Run from the repository root::
 
     .venv/bin/python benchmarks/step.py
 
-Timings are the best of several runs (the machine may be shared). It prints, from one run: the baseline step (np.gradient for the normal plus
+Timings are the best of several runs (the machine may be shared). It prints, from one run:
+the baseline step (np.gradient for the normal plus
 scipy.ndimage.map_coordinates(order=1) for the backtrace), the solver's step on the same
 lake (with island, growth and drift; periodic reinitialisation amortised), their ratio, and
 the cost of the same patch on a 2000 x 2000 grid over the 1000 x 1000 one.
@@ -87,7 +88,7 @@ def main(argv: list[str] | None = None) -> None:
     ours, reinits = solver_step_time(1000, args.steps)
     lin, _ = solver_step_time(1000, args.steps, scheme="bilinear")
     big, _ = solver_step_time(2000, args.steps)
-    print("one step, 1000 x 1000 lake with an island, growth and drift (dt = %.0f s)" % dt)
+    print(f"one step, 1000 x 1000 lake with an island, growth and drift (dt = {dt:.0f} s)")
     print(f"  baseline (np.gradient + map_coordinates order=1): {base * 1e3:9.2f} ms")
     print(f"  solver, cubic (default), {reinits} reinits in {5 * args.steps + 4} steps: "
           f"{ours * 1e3:9.3f} ms   speed-up {base / ours:6.1f}x (target >= 30x)")

@@ -1,4 +1,4 @@
-"""Narrow-band bookkeeping on tiles: which blocks of the grid a step has to touch."""
+"""Tiles of a grid: the blocks that the narrow band is made of (see _kernels.grow_band)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 
 from ._kernels import TILE
 
-__all__ = ["tile_shape", "all_tiles", "dilate", "tile_list"]
+__all__ = ["tile_shape", "all_tiles"]
 
 
 def tile_shape(shape: tuple[int, int]) -> tuple[int, int]:
@@ -20,25 +20,3 @@ def all_tiles(shape: tuple[int, int]) -> np.ndarray:
     nty, ntx = tile_shape(shape)
     jj, ii = np.mgrid[0:nty, 0:ntx]
     return np.ascontiguousarray(np.stack([jj.ravel(), ii.ravel()], axis=1).astype(np.int64))
-
-
-def dilate(flags: np.ndarray, rings: int) -> np.ndarray:
-    """Grow a tile mask by ``rings`` tiles (8-neighbourhood)."""
-    out = flags.astype(bool)
-    for _ in range(rings):
-        grown = out.copy()
-        grown[1:, :] |= out[:-1, :]
-        grown[:-1, :] |= out[1:, :]
-        grown[:, 1:] |= out[:, :-1]
-        grown[:, :-1] |= out[:, 1:]
-        grown[1:, 1:] |= out[:-1, :-1]
-        grown[:-1, :-1] |= out[1:, 1:]
-        grown[1:, :-1] |= out[:-1, 1:]
-        grown[:-1, 1:] |= out[1:, :-1]
-        out = grown
-    return out
-
-
-def tile_list(mask: np.ndarray) -> np.ndarray:
-    """Return the tiles set in ``mask`` as an int array (n, 2)."""
-    return np.ascontiguousarray(np.argwhere(mask).astype(np.int64))

@@ -22,6 +22,7 @@ __all__ = [
     "clamp_solid",
     "active_tiles",
     "gradient_error",
+    "grow_band",
 ]
 
 TILE = 8
@@ -114,13 +115,25 @@ def velocity(phi, layer, tiles, dx, dy, growth, g_uniform, dux, duy, d_uniform, 
                 im = max(i - 1, 0)
                 ip = min(i + 1, nx - 1)
                 p = phi[j, i]
-                if (abs(p) >= width and phi[j, im] == p and phi[j, ip] == p
-                        and phi[jm, i] == p and phi[jp, i] == p):
-                    # Clamped, far from the front: no gradient, the drift alone.
-                    ux[j, i], uy[j, i] = _drift_at(dux, duy, d_uniform, j, i)
-                    continue
-                gx = (phi[j, ip] - phi[j, im]) / ((ip - im) * dx) if ip > im else 0.0
-                gy = (phi[jp, i] - phi[jm, i]) / ((jp - jm) * dy) if jp > jm else 0.0
+                if abs(p) >= width:
+                    # Clamped at the band's edge: the normal points away from the nearest
+                    # unclamped neighbour (of 8), so that the band follows the front;
+                    # far from the front there is none, and the drift alone remains.
+                    best = abs(p)
+                    bi = 0
+                    bj = 0
+                    for a in range(jm, jp + 1):
+                        for b in range(im, ip + 1):
+                            q = abs(phi[a, b])
+                            if q < best:
+                                best = q
+                                bi = b - i
+                                bj = a - j
+                    gx = -bi * dx if p > 0 else bi * dx
+                    gy = -bj * dy if p > 0 else bj * dy
+                else:
+                    gx = (phi[j, ip] - phi[j, im]) / ((ip - im) * dx) if ip > im else 0.0
+                    gy = (phi[jp, i] - phi[jm, i]) / ((jp - jm) * dy) if jp > jm else 0.0
                 norm = np.sqrt(gx * gx + gy * gy)
                 g = growth[0, 0] if g_uniform else growth[j, i]
                 vx, vy = _drift_at(dux, duy, d_uniform, j, i)
@@ -344,3 +357,29 @@ def gradient_error(phi, tiles, dx, dy, near):
                 total += abs(np.sqrt(gx * gx + gy * gy) - 1.0)
                 count += 1
     return total / count if count else 0.0
+
+
+@njit(cache=True)
+def grow_band(tiles, flags, rings, mark):
+    """Tiles within ``rings`` of the active tiles among ``tiles``; cost follows the band.
+
+    ``mark`` is a zeroed uint8 array of the tile grid's shape, left zeroed on return.
+    """
+    nty, ntx = flags.shape
+    out = np.empty((tiles.shape[0] * (2 * rings + 1) ** 2, 2), dtype=np.int64)
+    n = 0
+    for t in range(tiles.shape[0]):
+        tj = tiles[t, 0]
+        ti = tiles[t, 1]
+        if flags[tj, ti] == 0:
+            continue
+        for a in range(max(tj - rings, 0), min(tj + rings + 1, nty)):
+            for b in range(max(ti - rings, 0), min(ti + rings + 1, ntx)):
+                if mark[a, b] == 0:
+                    mark[a, b] = 1
+                    out[n, 0] = a
+                    out[n, 1] = b
+                    n += 1
+    for k in range(n):
+        mark[out[k, 0], out[k, 1]] = 0
+    return out[:n].copy()

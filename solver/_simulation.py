@@ -147,6 +147,8 @@ class Simulation:
                      self._shore, none, none, True, False)
         _kernels.clamp_solid(self.phi, self._layer, tiles, self._eps, self.width)
         _kernels.active_tiles(self.phi, tiles, self.width, self._flags)
+        self._tiles = tiles  # a superset of the active tiles, for the next band
+        self._mark = np.zeros_like(self._flags)
         self.time = 0.0
         self.steps = 0
         self._vtk_phi.Modified()
@@ -254,8 +256,7 @@ class Simulation:
     def _step(self, dt: float) -> None:
         dx, dy = self.domain.spacing
         dux, duy, d_uniform = self._drift_at(self.time + 0.5 * dt)
-        proc = _band.dilate(self._flags, self._rings)
-        tiles = _band.tile_list(proc)
+        tiles = _kernels.grow_band(self._tiles, self._flags, self._rings, self._mark)
         if tiles.shape[0]:
             phi, work, layer = self.phi, self._work, self._layer
             _kernels.extrapolate_into_solid(phi, layer, tiles, SOLID_LAYERS)
@@ -268,13 +269,16 @@ class Simulation:
             if self.reinit_every and (self.steps + 1) % self.reinit_every == 0:
                 err = _kernels.gradient_error(phi, tiles, dx, dy, 2.0 * self._h)
                 if err > REINIT_TOL:
-                    mask = proc.astype(np.uint8)
+                    mask = self._mark
+                    mask[tiles[:, 0], tiles[:, 1]] = 1
                     reinit_tiles(phi, work, tiles, mask, dx, dy, self.width, self._shore,
                                  dux, duy, d_uniform, True)
+                    mask[tiles[:, 0], tiles[:, 1]] = 0
                     self.reinits += 1
             _kernels.clamp_solid(phi, layer, tiles, self._eps, self.width)
             _kernels.active_tiles(phi, tiles, self.width, self._flags)
             self._vtk_phi.Modified()
+        self._tiles = tiles
         self.time += dt
         self.steps += 1
 

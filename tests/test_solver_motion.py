@@ -194,3 +194,18 @@ def test_no_patch_means_nothing_moves():
     sim = solver.Simulation(domain, np.full(domain.shape, 1.0), growth=0.3, drift=(1.0, 0.0))
     sim.advance(30.0)
     assert sim.covered_area() == 0.0 and sim.front().n_points == 0
+
+
+def test_front_growing_across_many_band_widths_stays_a_distance():
+    # Regression: points clamped at the band's edge next to the front need their normal,
+    # or the outside stops following the front and the distance property is lost.
+    h = 50.0
+    domain = _open_lake(n=128, h=h)
+    phi0 = solver.seeds_to_phi(domain, [(3200.0, 3200.0, 500.0)])
+    sim = solver.Simulation(domain, phi0, growth=0.02, reinit_every=0)
+    sim.advance(25 * h / 0.02)  # 25 cells: five band widths
+    x, y = domain.coordinates()
+    exact = np.hypot(*np.meshgrid(x - 3200.0, y - 3200.0)) - (500.0 + 25 * h)
+    near = np.abs(exact) < 3 * h
+    assert np.abs(sim.phi[near] - exact[near]).max() < 0.3 * h
+    assert sim.reinits == 0

@@ -205,7 +205,14 @@ def _run(args: argparse.Namespace) -> int:
     movie = scenario.output.movie
     if movie is not None and not movie.is_absolute():
         movie = out / movie  # a scenario's movie goes into the output folder
-    result = run_case(case, out, movie=movie, fps=scenario.output.fps, quiet=args.quiet)
+    try:
+        result = run_case(case, out, movie=movie, fps=scenario.output.fps, quiet=args.quiet)
+    except OSError as error:
+        where = f" ({error.filename})" if error.filename else ""
+        raise AppError(
+            f"cannot write the results into {str(out)!r}: {error.strerror or error}{where}; "
+            "choose a folder you can write to"
+        ) from None
     print(_summary(result, out))
     return 0
 
@@ -220,14 +227,9 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def _one_line(error: BaseException) -> str:
-    if isinstance(error, OSError) and not isinstance(error, AppError):
-        where = error.filename if error.filename is not None else ""
+    if isinstance(error, OSError):
         reason = error.strerror or str(error)
-        text = (
-            f"cannot write {str(where)!r}: {reason}; choose a folder you can write to"
-            if where
-            else f"{reason}"
-        )
+        text = f"{error.filename}: {reason}" if error.filename else reason
     else:
         text = str(error)
     return " ".join(text.split())

@@ -388,7 +388,7 @@ class Scene:
         self._texture_image.point_data["rgba"].Modified()
         self._texture_image.Modified()
 
-        front = self._grid.contour([0.0], scalars="phi")
+        front = self._grid.contour([0.0], scalars="phi", method="contour")
         if front.n_points:
             front.points[:, 2] = 2.0 * self._lift
         self.front.copy_from(front)

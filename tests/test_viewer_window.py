@@ -79,9 +79,30 @@ class Window:
         self.process = subprocess.Popen(
             [sys.executable, str(script)], cwd=folder, env=env, stdout=self.out, stderr=self.err
         )
-        found = self.xdotool("search", "--sync", "--name", "^bloomfront: ", timeout=60)
-        self.id = found.split()[0]
-        self.xdotool("windowfocus", "--sync", self.id)
+        try:
+            self.id = self._find_window(timeout=60)
+            self.xdotool("windowfocus", "--sync", self.id)
+        except BaseException:
+            self.close()
+            raise
+
+    def _find_window(self, timeout: float) -> str:
+        """Wait for the viewer's window (title "bloomfront: ..."); fail fast if it died."""
+        env = dict(os.environ, DISPLAY=self.display)
+        deadline = time.monotonic() + timeout
+        while True:
+            found = subprocess.run(
+                ["xdotool", "search", "--name", "^bloomfront: "],
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=20,
+            ).stdout.split()
+            if found:
+                return found[0]
+            assert self.process.poll() is None, f"the viewer exited: {self.stderr()}"
+            assert time.monotonic() < deadline, "no viewer window"
+            time.sleep(0.1)
 
     def xdotool(self, *args: str, timeout: float = 20) -> str:
         env = dict(os.environ, DISPLAY=self.display)
@@ -115,6 +136,8 @@ class Window:
         return self.err.read()
 
     def close(self) -> int:
+        if self.out.closed:
+            return self.process.returncode
         if self.process.poll() is None:
             try:
                 self.key("q")

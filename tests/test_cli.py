@@ -108,6 +108,8 @@ def test_default_run_writes_consistent_outputs(default_run):
     entries = ET.parse(out / "phi.pvd").getroot().findall("./Collection/DataSet")
     assert [float(e.get("timestep")) for e in entries] == [0, 86400, 172800]
     assert all((out / e.get("file")).is_file() for e in entries)
+    reader = pv.get_reader(out / "phi.pvd")  # as ParaView reads it
+    assert list(reader.time_values) == [0, 86400, 172800]
     final = pv.read(out / "phi_final.vti")
     assert final.dimensions[2] == 1 and max(final.dimensions[:2]) == 120
     assert "phi" in final.point_data and "solid" in final.point_data

@@ -8,6 +8,7 @@ stderr and returns a non-zero status, without a traceback.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 from collections.abc import Sequence
@@ -158,7 +159,7 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         if changes["duration"] <= 0:
             raise ScenarioError(f"--duration {args.duration!r} must be more than 0 s")
     if args.cells is not None:
-        changes["grid"] = _replace(scenario.grid, cells=args.cells, spacing=None)
+        changes["grid"] = dataclasses.replace(scenario.grid, cells=args.cells, spacing=None)
     output = {}
     if args.frames is not None:
         if args.frames < 2:
@@ -169,16 +170,12 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
     if args.fps is not None:
         output["fps"] = args.fps
     if output:
-        changes["output"] = _replace(scenario.output, **output)
+        changes["output"] = dataclasses.replace(scenario.output, **output)
     if args.size is not None:
-        changes["render"] = _replace(scenario.render, size=parse_size(args.size, "--size"))
+        changes["render"] = dataclasses.replace(
+            scenario.render, size=parse_size(args.size, "--size")
+        )
     return scenario.replace(**changes) if changes else scenario
-
-
-def _replace(spec, **changes):
-    import dataclasses
-
-    return dataclasses.replace(spec, **changes)
 
 
 def _summary(result, out: Path) -> str:

@@ -24,6 +24,7 @@ from app import units
 from app.errors import ScenarioError
 
 __all__ = [
+    "COMPASS",
     "DriftArg",
     "GriddedDrift",
     "LonLatGrid",
@@ -35,6 +36,12 @@ __all__ = [
     "towards_vector",
     "wind_drift",
 ]
+
+#: The 16 compass points, as some sensors log the direction, in degrees.
+COMPASS = {
+    name: 22.5 * k
+    for k, name in enumerate("N NNE NE ENE E ESE SE SSE S SSW SW WSW W WNW NW NNW".split())
+}
 
 _TIME = ("time", "datetime", "date_time", "timestamp", "date", "t", "time_s")
 _SPEED = ("speed", "wind_speed", "windspeed", "ws", "wspd", "ff", "spd")
@@ -98,6 +105,12 @@ def _unit_in_header(label: str) -> str | None:
     return match.group(1) if match else None
 
 
+def _direction(text: str) -> float:
+    """Degrees from a number or a compass point ("NE", "ssw")."""
+    key = text.strip().upper()
+    return COMPASS[key] if key in COMPASS else float(key)
+
+
 @dataclass(frozen=True)
 class StationSeries:
     """A wind station time series as read from its CSV.
@@ -122,8 +135,9 @@ def read_station_csv(path: str | Path, *, speed_unit: str = "m/s") -> StationSer
 
     The header names the columns (``time``/``datetime``/``timestamp``, ``speed``/``ws``,
     ``direction``/``wd``/``dir``; case does not matter, and a unit in brackets such as
-    ``speed (km/h)`` overrides ``speed_unit``). Times are ISO 8601 date-times. Rows with an
-    empty or non-numeric speed or direction (sensor gaps) are skipped.
+    ``speed (km/h)`` overrides ``speed_unit``). Times are ISO 8601 date-times; directions are
+    degrees or compass points ("NE", "SSW"), the way the wind blows from. Rows with an
+    empty or non-numeric speed or direction (sensor gaps, "calm", "variable") are skipped.
 
     Parameters
     ----------
@@ -170,7 +184,7 @@ def read_station_csv(path: str | Path, *, speed_unit: str = "m/s") -> StationSer
                 "ISO date-time such as 2021-05-30T08:00:00"
             ) from None
         try:
-            s, d = float(row[isp]), float(row[idr])
+            s, d = float(row[isp]), _direction(row[idr])
         except (ValueError, IndexError):
             continue
         if not (np.isfinite(s) and np.isfinite(d)) or s < 0:

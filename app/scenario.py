@@ -20,7 +20,7 @@ import numpy as np
 
 from app._params import check, from_table, param, unknown_key
 from app.errors import ScenarioError
-from app.units import parse
+from app.units import format_duration, parse
 
 __all__ = [
     "DEFAULT_START",
@@ -583,6 +583,12 @@ class Scenario:
     def __post_init__(self) -> None:
         if not (np.isfinite(self.duration) and self.duration > 0):
             raise ScenarioError(f"{self.source}: duration must be more than 0 s")
+        late = [t for t in self.output.times or () if t > self.duration]
+        if late:
+            raise ScenarioError(
+                f"{self.source}: output.times has {format_duration(late[0])}, after the "
+                f"duration ({format_duration(self.duration)}); lengthen the duration"
+            )
 
     @property
     def output_times(self) -> np.ndarray:

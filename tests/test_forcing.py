@@ -135,3 +135,14 @@ def test_grid_missing_and_unknown_format(tmp_path):
     (tmp_path / "x.tif").write_text("")
     with pytest.raises(ScenarioError, match=r"unknown grid format; use .asc or .npz"):
         forcing.read_lonlat_grid(tmp_path / "x.tif")
+
+
+def test_station_compass_points_and_calm_rows(tmp_path):
+    path = tmp_path / "wind.csv"
+    path.write_text(
+        "time,speed,direction\n2021-05-30T08:00,3,NE\n2021-05-30T09:00,0,calm\n"
+        "2021-05-30T10:00,2,ssw\n"
+    )
+    series = forcing.read_station_csv(path)
+    np.testing.assert_allclose(series.direction, [45.0, 202.5])
+    assert forcing.COMPASS["W"] == 270.0

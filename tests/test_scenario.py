@@ -78,6 +78,13 @@ def test_output_every_and_times():
     assert list(s.output_times) == [0, 3600, 6 * 3600, 12 * 3600]
 
 
+def test_output_times_after_the_duration():
+    with pytest.raises(
+        ScenarioError, match=r"output.times has 1 day, after the duration \(12 h\)"
+    ):
+        scenario('[output]\ntimes = ["6 h", "1 day"]\n')
+
+
 def test_relative_paths_resolve_against_the_scenario_folder(tmp_path):
     path = tmp_path / "s.toml"
     path.write_text(MINIMAL + '[drift]\nstation = "wind.csv"\n')

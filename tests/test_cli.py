@@ -287,6 +287,9 @@ lat = 31.5
         (None, ["--frames", "1"], ["--frames 1 must be 2 or more"]),
         (None, ["--bogus"], ["unrecognized arguments: --bogus"]),
         (None, ["--crs", "EPSG:32651"], ["--crs goes with --image"]),
+        (None, ["--movie", "bloom.avi"], ["must end in .mp4 or .gif"]),
+        (None, ["--cells", "5"], ["grid.cells = 5 is out of range"]),
+        (None, ["--duration", "0 h"], ["must be more than 0 s"]),
         (None, ["--lake", "a.geojson", "--lake-at", "1,2"], ["not allowed with argument"]),
     ],
 )

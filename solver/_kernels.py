@@ -39,11 +39,16 @@ def _bounds(tiles, t, ny, nx):
 
 
 @njit(cache=True, parallel=PARALLEL)
-def extrapolate_into_solid(phi, layer, tiles, nlayers):
-    """Extend phi into the first ``nlayers`` solid layers by averaging the layer before."""
+def extrapolate_into_solid(phi, layer, tiles, solid_tiles, nlayers):
+    """Extend phi into the first ``nlayers`` solid layers by averaging the layer before.
+
+    ``solid_tiles`` flags the tiles that hold solid points; the others are skipped.
+    """
     ny, nx = phi.shape
     for k in range(1, nlayers + 1):
         for t in prange(tiles.shape[0]):
+            if solid_tiles[tiles[t, 0], tiles[t, 1]] == 0:
+                continue
             j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
             for j in range(j0, j1):
                 for i in range(i0, i1):
@@ -94,12 +99,14 @@ def is_held(shore, dux, duy, d_uniform, j, i):
 
 
 @njit(cache=True, parallel=PARALLEL)
-def velocity(phi, layer, tiles, dx, dy, growth, g_uniform, dux, duy, d_uniform, width, ux, uy):
-    """Velocity u = growth * grad(phi)/|grad(phi)| + drift (equation 4), with solid walls.
+def velocity(phi, layer, tiles, solid_tiles, dx, dy, growth, g_uniform, dux, duy,
+             d_uniform, width, ux, uy, vx, vy):
+    """Compute the two parts of equation 4's velocity with solid walls: drift, growth * n.
 
-    Interior solid points get the solid's velocity (zero); boundary solid points get the
-    normal component mirrored from their water neighbour, so that it vanishes on the wall
-    between them, and keep the tangential one (slip, equations 6-8).
+    Writes the drift to (``ux``, ``uy``) and ``growth * grad(phi) / |grad(phi)|`` to
+    (``vx``, ``vy``). Interior solid points get the solid's velocity (zero); boundary solid
+    points get the normal component mirrored from their water neighbour, so that it
+    vanishes on the wall between them, and keep the tangential one (slip, equations 6-8).
     """
     ny, nx = phi.shape
     for t in prange(tiles.shape[0]):
@@ -111,14 +118,22 @@ def velocity(phi, layer, tiles, dx, dy, growth, g_uniform, dux, duy, d_uniform, 
                 if layer[j, i] >= 2:
                     ux[j, i] = 0.0
                     uy[j, i] = 0.0
+                    vx[j, i] = 0.0
+                    vy[j, i] = 0.0
                     continue
+                ux[j, i], uy[j, i] = _drift_at(dux, duy, d_uniform, j, i)
                 im = max(i - 1, 0)
                 ip = min(i + 1, nx - 1)
                 p = phi[j, i]
                 if abs(p) >= width:
+                    if (phi[j, im] == p and phi[j, ip] == p and phi[jm, i] == p
+                            and phi[jp, i] == p and phi[jm, im] == p and phi[jm, ip] == p
+                            and phi[jp, im] == p and phi[jp, ip] == p):
+                        vx[j, i] = 0.0  # far from the front: no normal
+                        vy[j, i] = 0.0
+                        continue
                     # Clamped at the band's edge: the normal points away from the nearest
-                    # unclamped neighbour (of 8), so that the band follows the front;
-                    # far from the front there is none, and the drift alone remains.
+                    # unclamped neighbour (of 8), so that the band follows the front.
                     best = abs(p)
                     bi = 0
                     bj = 0
@@ -136,13 +151,23 @@ def velocity(phi, layer, tiles, dx, dy, growth, g_uniform, dux, duy, d_uniform, 
                     gy = (phi[jp, i] - phi[jm, i]) / ((jp - jm) * dy) if jp > jm else 0.0
                 norm = np.sqrt(gx * gx + gy * gy)
                 g = growth[0, 0] if g_uniform else growth[j, i]
-                vx, vy = _drift_at(dux, duy, d_uniform, j, i)
-                if norm > 1e-6:
-                    vx += g * gx / norm
-                    vy += g * gy / norm
-                ux[j, i] = vx
-                uy[j, i] = vy
+                if norm > 1e-6 and g != 0.0:
+                    vx[j, i] = g * gx / norm
+                    vy[j, i] = g * gy / norm
+                else:
+                    vx[j, i] = 0.0
+                    vy[j, i] = 0.0
+    _walls(layer, tiles, solid_tiles, ux, uy)
+    _walls(layer, tiles, solid_tiles, vx, vy)
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _walls(layer, tiles, solid_tiles, ux, uy):
+    """Mirror the wall-normal component into boundary solid points; keep the tangential."""
+    ny, nx = layer.shape
     for t in prange(tiles.shape[0]):
+        if solid_tiles[tiles[t, 0], tiles[t, 1]] == 0:
+            continue
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(j0, j1):
             for i in range(i0, i1):
@@ -221,46 +246,65 @@ def _cubic(a, x, y):
     )
 
 
-@njit(cache=True, parallel=PARALLEL)
-def advect(phi, out, ux, uy, shore, tiles, dx, dy, dt, cubic, growth, g_uniform,
-           dux, duy, d_uniform, width):
-    """Semi-Lagrangian step (equation 5) with a midpoint (RK2) backtrace.
+@njit(cache=True)
+def _bilinear2(ax, ay, x, y):
+    ny, nx = ax.shape
+    i, fx = _cell(x, nx)
+    j, fy = _cell(y, ny)
+    w00 = (1.0 - fx) * (1.0 - fy)
+    w10 = fx * (1.0 - fy)
+    w01 = (1.0 - fx) * fy
+    w11 = fx * fy
+    return (
+        w00 * ax[j, i] + w10 * ax[j, i + 1] + w01 * ax[j + 1, i] + w11 * ax[j + 1, i + 1],
+        w00 * ay[j, i] + w10 * ay[j, i + 1] + w01 * ay[j + 1, i] + w11 * ay[j + 1, i + 1],
+    )
 
-    ``out[x] = phi(x0)``, ``x0 = x - dt * u(x - dt/2 * u(x))``, interpolated with Catmull-Rom
-    bicubic (``cubic``) or bilinear, clamped to +/- ``width``. A water point next to land
-    that the drift pushes onshore holds its patch: material cannot leave through the shore,
-    so there the value may only fall, except for the growth (or die-off) term.
+
+@njit(cache=True, parallel=PARALLEL)
+def advect(phi, out, ux, uy, vx, vy, shore, tiles, near_solid, dx, dy, dt, cubic, growth,
+           g_uniform, dux, duy, d_uniform, width):
+    """Semi-Lagrangian step (equation 5): drift backtrace, then growth, both midpoint (RK2).
+
+    ``x1 = x - dt * u(x - dt/2 * u(x))`` with the drift u, then
+    ``x0 = x1 - dt * v(x1 - dt/2 * v(x1))`` with the growth velocity v = growth * n where
+    the point came from, and
+    ``out[x] = phi(x0)``, interpolated with Catmull-Rom bicubic (``cubic``) or bilinear,
+    clamped to +/- ``width``. Splitting so keeps a drifting, growing patch exact however
+    far a step drifts it. A water point next to land that the drift pushes onshore holds
+    its patch: material cannot leave through the shore, so there the value may only
+    fall, except for the growth (or die-off) term.
     """
     ny, nx = phi.shape
     sx = dt / dx
     sy = dt / dy
     for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        # A uniform drift away from walls is its own midpoint value.
+        straight = d_uniform and near_solid[tiles[t, 0], tiles[t, 1]] == 0
         for j in range(j0, j1):
             for i in range(i0, i1):
                 p = phi[j, i]
                 if abs(p) >= width and shore[j, i] == 0:
                     # Far from the front: if the foot's cell is clamped alike, so is this.
-                    ci, fx = _cell(i - sx * ux[j, i], nx)
-                    cj, fy = _cell(j - sy * uy[j, i], ny)
+                    ci, fx = _cell(i - sx * (ux[j, i] + vx[j, i]), nx)
+                    cj, fy = _cell(j - sy * (uy[j, i] + vy[j, i]), ny)
                     if (phi[cj, ci] == p and phi[cj, ci + 1] == p and phi[cj + 1, ci] == p
                             and phi[cj + 1, ci + 1] == p):
                         out[j, i] = p
                         continue
-                xm = i - 0.5 * sx * ux[j, i]
-                ym = j - 0.5 * sy * uy[j, i]
-                ci, fx = _cell(xm, nx)
-                cj, fy = _cell(ym, ny)
-                w00 = (1.0 - fx) * (1.0 - fy)
-                w10 = fx * (1.0 - fy)
-                w01 = (1.0 - fx) * fy
-                w11 = fx * fy
-                mx = (w00 * ux[cj, ci] + w10 * ux[cj, ci + 1] + w01 * ux[cj + 1, ci]
-                      + w11 * ux[cj + 1, ci + 1])
-                my = (w00 * uy[cj, ci] + w10 * uy[cj, ci + 1] + w01 * uy[cj + 1, ci]
-                      + w11 * uy[cj + 1, ci + 1])
-                x0 = i - sx * mx
-                y0 = j - sy * my
+                if straight:
+                    mx = ux[j, i]
+                    my = uy[j, i]
+                else:
+                    mx, my = _bilinear2(ux, uy, i - 0.5 * sx * ux[j, i],
+                                        j - 0.5 * sy * uy[j, i])
+                x1 = i - sx * mx
+                y1 = j - sy * my
+                gx, gy = _bilinear2(vx, vy, x1, y1)
+                gx, gy = _bilinear2(vx, vy, x1 - 0.5 * sx * gx, y1 - 0.5 * sy * gy)
+                x0 = x1 - sx * gx
+                y0 = y1 - sy * gy
                 if cubic:
                     v = _cubic(phi, x0, y0)
                 else:
@@ -294,7 +338,7 @@ def clamp_band(phi, tiles, width):
 
 
 @njit(cache=True, parallel=PARALLEL)
-def clamp_solid(phi, layer, tiles, eps, width):
+def clamp_solid(phi, layer, tiles, solid_tiles, eps, width):
     """Make phi > 0 on every solid point of the tiles: land is never covered.
 
     A boundary solid point takes at least the mirror of its most covered water neighbour,
@@ -303,6 +347,8 @@ def clamp_solid(phi, layer, tiles, eps, width):
     """
     ny, nx = phi.shape
     for t in prange(tiles.shape[0]):
+        if solid_tiles[tiles[t, 0], tiles[t, 1]] == 0:
+            continue
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(j0, j1):
             for i in range(i0, i1):

@@ -7,6 +7,7 @@ from typing import Literal
 
 import numpy as np
 import pyvista as pv
+from scipy import ndimage
 
 from . import _band, _kernels
 from ._checks import check_field, float_dtype
@@ -22,6 +23,8 @@ SCHEMES = ("cubic", "bilinear")
 #: Least half-width of the narrow band in cells: the cubic stencil (2), the normal (1) and
 #: a step's reach.
 BAND_CELLS = 5
+#: Most cells that growth moves the front in one step.
+GROWTH_CELLS = 1.0
 #: Reinitialise when the mean of ||grad(phi)| - 1| next to the front exceeds this.
 REINIT_TOL = 0.1
 #: Solid layers into which phi is extrapolated before each step (the stencils' reach).
@@ -53,7 +56,9 @@ class Simulation:
         Advection velocity ``(ux, uy)`` in m/s, or ``drift(t) -> (ux, uy)`` (either form)
         for forcing that changes in time; it is sampled at the middle of each step.
     cfl : float, optional
-        Courant number: a step moves the front at most ``cfl`` cells. In (0, 4].
+        Courant number: a step moves the front at most ``cfl`` cells, and at most one
+        cell through growth (the normal's backtrace is only good within the level sets'
+        curvature, and the band's edge follows the front a cell per step). In (0, 10].
     reinit_every : int, optional
         Steps between checks of the distance property near the front: when the mean of
         ``||grad(phi)| - 1|`` there exceeds 0.1, phi is reinitialised (0: never).
@@ -93,8 +98,8 @@ class Simulation:
         if arr.dtype.kind not in "biuf" or np.isnan(arr).any():
             raise SolverError("phi0 must be a real array without NaN")
         self.dtype = float_dtype(arr)
-        if not (isinstance(cfl, int | float) and np.isfinite(cfl) and 0.0 < cfl <= 4.0):
-            raise SolverError(f"cfl must be in (0, 4], got {cfl!r}")
+        if not (isinstance(cfl, int | float) and np.isfinite(cfl) and 0.0 < cfl <= 10.0):
+            raise SolverError(f"cfl must be in (0, 10], got {cfl!r}")
         self.cfl = float(cfl)
         if isinstance(reinit_every, bool) or not isinstance(reinit_every, int | np.integer):
             raise SolverError(f"reinit_every must be an int >= 0, got {reinit_every!r}")
@@ -135,8 +140,20 @@ class Simulation:
         self._work = np.zeros(shape, dtype=self.dtype)
         self._ux = np.zeros(shape, dtype=self.dtype)
         self._uy = np.zeros(shape, dtype=self.dtype)
+        self._vx = np.zeros(shape, dtype=self.dtype)
+        self._vy = np.zeros(shape, dtype=self.dtype)
         self._layer = domain.layer
         self._shore = domain.shore
+        # Tiles holding solid points, and those within a step's reach of one.
+        nty, ntx = _band.tile_shape(shape)
+        pad = np.zeros((nty * _kernels.TILE, ntx * _kernels.TILE), dtype=bool)
+        pad[: shape[0], : shape[1]] = domain.solid
+        blocks = pad.reshape(nty, _kernels.TILE, ntx, _kernels.TILE).any(axis=(1, 3))
+        self._solid_tiles = blocks.astype(np.uint8)
+        self._near_solid = ndimage.binary_dilation(
+            blocks, structure=np.ones((3, 3), dtype=bool), iterations=self._rings
+        ).astype(np.uint8) if blocks.any() else self._solid_tiles.copy()
+        del pad
 
         init = np.clip(arr.astype(self.dtype), -self.width, self.width)
         self.phi[...] = init
@@ -145,7 +162,8 @@ class Simulation:
         none = np.zeros((1, 1), dtype=self.dtype)
         reinit_tiles(self.phi, self._work, tiles, self._flags, dx, dy, self.width,
                      self._shore, none, none, True, False)
-        _kernels.clamp_solid(self.phi, self._layer, tiles, self._eps, self.width)
+        _kernels.clamp_solid(self.phi, self._layer, tiles, self._solid_tiles, self._eps,
+                             self.width)
         _kernels.active_tiles(self.phi, tiles, self.width, self._flags)
         self._tiles = tiles  # a superset of the active tiles, for the next band
         self._mark = np.zeros_like(self._flags)
@@ -201,7 +219,8 @@ class Simulation:
         """Return the CFL-limited step from the current time, at most ``limit`` seconds.
 
         A callable drift is sampled at the start, middle and end of the step, and the step
-        shortened until the Courant number holds at all three. When nothing moves, the
+        shortened until the Courant number holds at all three. Growth moves the front by at
+        most one cell per step. When nothing moves, the
         step is ``limit`` (or ``max_dt``, or one hour).
 
         Parameters
@@ -216,6 +235,8 @@ class Simulation:
         """
         t = self.time
         dt = min(limit, self.max_dt)
+        if self._gmax > 0:
+            dt = min(dt, GROWTH_CELLS * self._h / self._gmax)
         if self._drift_fn is None:
             speed = self._speed(t)
             return min(dt, self.cfl * self._h / speed) if speed > 0 else min(dt, 3600.0)
@@ -259,10 +280,13 @@ class Simulation:
         tiles = _kernels.grow_band(self._tiles, self._flags, self._rings, self._mark)
         if tiles.shape[0]:
             phi, work, layer = self.phi, self._work, self._layer
-            _kernels.extrapolate_into_solid(phi, layer, tiles, SOLID_LAYERS)
-            _kernels.velocity(phi, layer, tiles, dx, dy, self._growth, self._g_uniform,
-                              dux, duy, d_uniform, self.width, self._ux, self._uy)
-            _kernels.advect(phi, work, self._ux, self._uy, self._shore, tiles, dx, dy, dt,
+            _kernels.extrapolate_into_solid(phi, layer, tiles, self._solid_tiles, SOLID_LAYERS)
+            _kernels.velocity(phi, layer, tiles, self._solid_tiles, dx, dy, self._growth,
+                              self._g_uniform,
+                              dux, duy, d_uniform, self.width, self._ux, self._uy,
+                              self._vx, self._vy)
+            _kernels.advect(phi, work, self._ux, self._uy, self._vx, self._vy,
+                            self._shore, tiles, self._near_solid, dx, dy, dt,
                             self.scheme == "cubic", self._growth, self._g_uniform,
                             dux, duy, d_uniform, self.width)
             _kernels.copy_tiles(work, phi, tiles)
@@ -275,7 +299,7 @@ class Simulation:
                                  dux, duy, d_uniform, True)
                     mask[tiles[:, 0], tiles[:, 1]] = 0
                     self.reinits += 1
-            _kernels.clamp_solid(phi, layer, tiles, self._eps, self.width)
+            _kernels.clamp_solid(phi, layer, tiles, self._solid_tiles, self._eps, self.width)
             _kernels.active_tiles(phi, tiles, self.width, self._flags)
             self._vtk_phi.Modified()
         self._tiles = tiles
@@ -330,8 +354,11 @@ class Simulation:
         return self.domain.grid.contour([0.0], scalars="phi", method="contour")
 
     def velocity(self) -> tuple[np.ndarray, np.ndarray]:
-        """Return copies of the last step's velocity (ux, uy) in m/s (valid near the front)."""
-        return self._ux.copy(), self._uy.copy()
+        """Return the last step's velocity (ux, uy) in m/s, drift plus growth (new arrays).
+
+        Valid near the front only (the narrow band); zero elsewhere or stale.
+        """
+        return self._ux + self._vx, self._uy + self._vy
 
     def __repr__(self) -> str:
         return (

@@ -112,7 +112,7 @@ def test_drift_callable_returning_nan(domain, phi0):
     ("kwargs", "match"),
     [
         ({"cfl": 0.0}, "cfl must be in"),
-        ({"cfl": 7.0}, "cfl must be in"),
+        ({"cfl": 11.0}, "cfl must be in"),
         ({"reinit_every": -1}, "reinit_every must be an int >= 0"),
         ({"reinit_every": 2.5}, "reinit_every must be an int >= 0"),
         ({"scheme": "quintic"}, "scheme must be one of"),

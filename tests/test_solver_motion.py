@@ -209,3 +209,15 @@ def test_front_growing_across_many_band_widths_stays_a_distance():
     near = np.abs(exact) < 3 * h
     assert np.abs(sim.phi[near] - exact[near]).max() < 0.3 * h
     assert sim.reinits == 0
+
+
+@pytest.mark.parametrize("cfl", [3.0, 8.0])
+def test_large_courant_numbers_keep_drift_and_growth_exact(cfl):
+    # Regression: with long steps the growth's backtrace crossed small patches' centres.
+    h = 1.0
+    domain = _open_lake(n=100, h=h)
+    phi0 = solver.seeds_to_phi(domain, [(25.0, 50.0, 4.0)])
+    sim = solver.Simulation(domain, phi0, growth=0.05, drift=(1.0, 0.0), cfl=cfl)
+    sim.advance(40.0)
+    cx, cy, r = _circle_fit(sim)
+    np.testing.assert_allclose((cx, cy, r), (65.0, 50.0, 6.0), atol=0.25 * h)

@@ -522,7 +522,7 @@ class SolverSpec:
     """
 
     SECTION: ClassVar[str] = "solver"
-    cfl: float | None = param(kind="float", lo=0.0, hi=4.0, lo_open=True)
+    cfl: float | None = param(kind="float", lo=0.0, lo_open=True)  # the solver caps it
     reinit_every: int | None = param(kind="int", lo=0, hi=100000)
     scheme: str | None = param(kind="str")
     max_dt: float | None = param(unit="time", lo=0.0, lo_open=True)

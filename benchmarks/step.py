@@ -75,6 +75,14 @@ def solver_step_time(n: int, steps: int, scheme: str = "cubic") -> tuple[float, 
     return best, sim.reinits
 
 
+def reinit_time(n: int) -> float:
+    """Best time of one reinitialisation of the band (steps do it only when needed)."""
+    domain, phi0 = lake(n)
+    sim = solver.Simulation(domain, phi0, growth=GROWTH, drift=DRIFT)
+    sim.step()
+    return best_of(sim.reinitialize, 5)
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20, help="steps per timed run (5 runs)")
@@ -88,6 +96,7 @@ def main(argv: list[str] | None = None) -> None:
     ours, reinits = solver_step_time(1000, args.steps)
     lin, _ = solver_step_time(1000, args.steps, scheme="bilinear")
     big, _ = solver_step_time(2000, args.steps)
+    reinit = reinit_time(1000)
     print(f"one step, 1000 x 1000 lake with an island, growth and drift (dt = {dt:.0f} s)")
     print(f"  baseline (np.gradient + map_coordinates order=1): {base * 1e3:9.2f} ms")
     print(f"  solver, cubic (default), {reinits} reinits in {5 * args.steps + 4} steps: "
@@ -96,6 +105,8 @@ def main(argv: list[str] | None = None) -> None:
           f"speed-up {base / lin:6.1f}x")
     print(f"  solver, cubic, 2000 x 2000, same patch:            {big * 1e3:9.3f} ms   "
           f"2000^2 / 1000^2 = {big / ours:4.2f}x (target <= 2.5x)")
+    print(f"  one reinitialisation of the band, 1000 x 1000:     {reinit * 1e3:9.3f} ms   "
+          f"(steps run it only when |grad phi| drifts from 1)")
 
 
 if __name__ == "__main__":

@@ -293,18 +293,37 @@ class Simulation:
             if self.reinit_every and (self.steps + 1) % self.reinit_every == 0:
                 err = _kernels.gradient_error(phi, tiles, dx, dy, 2.0 * self._h)
                 if err > REINIT_TOL:
-                    mask = self._mark
-                    mask[tiles[:, 0], tiles[:, 1]] = 1
-                    reinit_tiles(phi, work, tiles, mask, dx, dy, self.width, self._shore,
-                                 dux, duy, d_uniform, True)
-                    mask[tiles[:, 0], tiles[:, 1]] = 0
-                    self.reinits += 1
+                    self._reinit(tiles, (dux, duy, d_uniform))
             _kernels.clamp_solid(phi, layer, tiles, self._solid_tiles, self._eps, self.width)
             _kernels.active_tiles(phi, tiles, self.width, self._flags)
             self._vtk_phi.Modified()
         self._tiles = tiles
         self.time += dt
         self.steps += 1
+
+    def _reinit(self, tiles: np.ndarray, drift: tuple[np.ndarray, np.ndarray, bool]) -> None:
+        dx, dy = self.domain.spacing
+        mask = self._mark
+        mask[tiles[:, 0], tiles[:, 1]] = 1
+        reinit_tiles(self.phi, self._work, tiles, mask, dx, dy, self.width, self._shore,
+                     drift[0], drift[1], drift[2], True)
+        mask[tiles[:, 0], tiles[:, 1]] = 0
+        self.reinits += 1
+
+    def reinitialize(self) -> None:
+        """Reset phi near the front to the signed distance to its zero contour, now.
+
+        Steps do this by themselves when needed (see ``reinit_every``); the front's
+        sub-cell position is kept.
+        """
+        tiles = _kernels.grow_band(self._tiles, self._flags, self._rings, self._mark)
+        if tiles.shape[0]:
+            self._reinit(tiles, self._drift_at(self.time))
+            _kernels.clamp_solid(self.phi, self._layer, tiles, self._solid_tiles, self._eps,
+                                 self.width)
+            _kernels.active_tiles(self.phi, tiles, self.width, self._flags)
+            self._tiles = tiles
+            self._vtk_phi.Modified()
 
     def advance(
         self, duration: float, on_step: Callable[[Simulation], object] | None = None

@@ -91,3 +91,21 @@ def test_tangential_drift_along_a_wall_keeps_the_shape():
     clear = np.abs(dist) > 0.25  # leave out the points that the exact circle grazes
     np.testing.assert_array_equal((sim.phi <= 0)[clear], expect[clear])
     assert sim.covered_area() == pytest.approx(a0, rel=0.02)
+
+
+def test_wall_velocity_is_the_papers_boundary_condition():
+    # Equations 6-8: interior solid points get the solid's velocity (0); a boundary point
+    # with water to its west (L) gets u = -u(west) (so u = 0 on the wall between them) and
+    # keeps v (slip); with water to its south (B), v = -v(south) and u is kept.
+    domain, solid = _bay()
+    seeds = [(500.0 + 170.0, 1000.0 + 60.0, 10.0), (500.0 + 150.0, 1000.0 + 108.0, 6.0)]
+    sim = solver.Simulation(domain, solver.seeds_to_phi(domain, seeds), drift=(0.7, 0.3))
+    sim.step()
+    ux, uy = sim.velocity()
+    j = 30
+    assert ux[j, 90] == pytest.approx(-ux[j, 89]) and ux[j, 89] == pytest.approx(0.7)
+    assert uy[j, 90] == pytest.approx(0.3)
+    assert ux[j, 93] == 0.0 and uy[j, 93] == 0.0
+    top = solid.shape[0] - 1  # the north rim: water to its south
+    assert uy[top, 75] == pytest.approx(-uy[top - 1, 75]) and uy[top - 1, 75] == 0.3
+    assert ux[top, 75] == pytest.approx(0.7)

@@ -1,0 +1,51 @@
+"""The narrow band: phi is clamped away from the front and the work follows the front."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import solver
+
+
+def _sim(n, **kwargs):
+    domain = solver.Domain(np.zeros((n, n), dtype=bool), 1.0)
+    phi0 = solver.seeds_to_phi(domain, [(30.0, 30.0, 8.0)])
+    return solver.Simulation(domain, phi0, **kwargs)
+
+
+def test_far_from_the_front_phi_is_clamped_to_the_band():
+    sim = _sim(96, growth=0.2, drift=(0.1, 0.05))
+    sim.advance(20.0)
+    exact_r = 8.0 + 0.2 * 20.0
+    x, y = sim.domain.coordinates()
+    r = np.hypot(*np.meshgrid(x - 32.0, y - 31.0))
+    far_out = r > exact_r + sim.width / 1.0 + 3.0
+    far_in = r < exact_r - sim.width - 3.0
+    np.testing.assert_array_equal(sim.phi[far_out], sim.width)
+    np.testing.assert_array_equal(sim.phi[far_in], -sim.width)
+
+
+def test_the_band_is_the_same_on_a_bigger_grid():
+    small, big = _sim(64, growth=0.1), _sim(256, growth=0.1)
+    for sim in (small, big):
+        sim.advance(10.0)
+    # The tiles a step touches (private, but this is what the cost follows).
+    assert len(big._tiles) == len(small._tiles)
+    np.testing.assert_array_equal(big.phi[:64, :64][:50, :50], small.phi[:50, :50])
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_reinitialize_now_keeps_the_front(dtype):
+    domain = solver.Domain(np.zeros((80, 80), dtype=bool), 1.0)
+    phi0 = solver.seeds_to_phi(domain, [(40.0, 40.0, 15.0)], dtype=dtype)
+    x, y = domain.coordinates()
+    xx, yy = np.meshgrid(x, y)
+    squeezed = phi0 * (1.5 + 0.5 * np.sin(xx / 6.0))  # same front, |grad| from 1 to 2
+    sim = solver.Simulation(domain, squeezed.astype(dtype), reinit_every=0)
+    a0 = sim.covered_area()
+    sim.reinitialize()
+    assert sim.reinits == 1
+    assert sim.covered_area() == pytest.approx(a0, rel=1e-3)
+    near = np.abs(phi0) < 3.0
+    assert np.abs(sim.phi[near] - phi0[near]).max() < 0.05

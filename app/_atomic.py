@@ -15,15 +15,24 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["Staging", "atomic_path", "write_text"]
+__all__ = ["Staging", "atomic_path", "partial_path", "write_text"]
+
+
+def partial_path(target: str | Path) -> Path:
+    """Return a hidden temporary name next to ``target`` that keeps its suffix.
+
+    The suffix is kept so that writers which pick a format from it (VTK, imageio) still
+    work. Nothing is created: the writer creates the file with the usual permissions.
+    """
+    target = Path(target)
+    return target.with_name(f".{target.stem}.{os.getpid()}.partial{target.suffix}")
 
 
 @contextlib.contextmanager
 def atomic_path(target: str | Path) -> Iterator[Path]:
     """Yield a temporary path next to ``target``; rename it to ``target`` on success.
 
-    The temporary name keeps ``target``'s suffix, so writers that pick a format from the
-    suffix (VTK, imageio) still work. On an error the temporary file is removed.
+    On an error the temporary file is removed and ``target`` is left as it was.
 
     Parameters
     ----------
@@ -36,9 +45,7 @@ def atomic_path(target: str | Path) -> Iterator[Path]:
         Where to write.
     """
     target = Path(target)
-    fd, name = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=target.suffix, dir=target.parent)
-    os.close(fd)
-    tmp = Path(name)
+    tmp = partial_path(target)
     try:
         yield tmp
         os.replace(tmp, target)

@@ -16,6 +16,7 @@ import imageio.v3 as iio
 import imageio_ffmpeg
 import numpy as np
 
+from app._atomic import atomic_path, partial_path
 from app.errors import AppError
 
 if TYPE_CHECKING:
@@ -24,11 +25,6 @@ if TYPE_CHECKING:
 __all__ = ["MOVIE_SUFFIXES", "FrameWriter"]
 
 MOVIE_SUFFIXES = (".mp4", ".gif")
-
-
-def _partial(target: Path) -> Path:
-    """Return a hidden temporary name next to ``target`` with its suffix (formats follow it)."""
-    return target.with_name(f".{target.stem}.{os.getpid()}.partial{target.suffix}")
 
 
 def _even(frame: np.ndarray) -> np.ndarray:
@@ -45,7 +41,7 @@ class _Movie:
     def __init__(self, target: Path, fps: float) -> None:
         self.target = target
         self.suffix = target.suffix.lower()
-        self.tmp = _partial(target)
+        self.tmp = partial_path(target)
         self.fps = float(fps)
         self.frames = 0
         self._writer = None
@@ -170,17 +166,14 @@ class FrameWriter:
         self.scene.update()
         frame = self.scene.screenshot()
         target = self.frame_path(index)
-        tmp = _partial(target)
         try:
-            iio.imwrite(tmp, frame, extension=".png")
-            os.replace(tmp, target)
+            with atomic_path(target) as tmp:
+                iio.imwrite(tmp, frame, extension=".png")
         except OSError as err:
             raise AppError(
                 f"cannot write frame {str(target)!r}: {err.strerror or err}; "
                 "choose a folder you can write to"
             ) from err
-        finally:
-            tmp.unlink(missing_ok=True)
         self.paths.append(target)
         if self._movie is not None:
             self._movie.append(frame)

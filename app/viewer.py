@@ -26,8 +26,8 @@ import imageio.v3 as iio
 import numpy as np
 import pyvista as pv
 
+from app._atomic import atomic_path
 from app.errors import DisplayError
-from app.frames import _partial
 from app.scene import Scene
 
 if TYPE_CHECKING:
@@ -309,12 +309,8 @@ class Viewer:
         while path.exists():
             path = self.screenshot_dir / f"{stem}-{n}.png"
             n += 1
-        tmp = _partial(path)
-        try:
+        with atomic_path(path) as tmp:
             iio.imwrite(tmp, self.scene.screenshot(), extension=".png")
-            os.replace(tmp, path)
-        finally:
-            tmp.unlink(missing_ok=True)
         return path
 
     def show(self) -> None:

@@ -37,9 +37,17 @@ class Simulation:
     """A patch level set on a :class:`Domain`, moved by equation 4 of the paper.
 
     ``u = growth * n + drift`` with ``n = grad(phi) / |grad(phi)|``, transported
-    semi-Lagrangian (equation 5) with a midpoint (second-order) backtrace, solid walls as in
-    equations 6-8, periodic reinitialisation that keeps the front's sub-cell position, and
-    a narrow band of tiles around the front so that a step costs what the front costs.
+    semi-Lagrangian (equation 5): each point is traced back through the drift and then
+    through the growth where it came from, both with a midpoint (second-order) rule, and
+    phi is interpolated there with Catmull-Rom bicubic (or the paper's bilinear). Solid
+    walls follow equations 6-8 (zero velocity inside the solid, the wall-normal component
+    mirrored on its boundary points, the tangential one kept); phi is extrapolated into
+    the solid before a step and made positive there after it, so land is never covered,
+    and a water point that the drift pushes onto the shore keeps its patch (it is held
+    there and spreads along the shore with growth instead of vanishing). phi is kept a
+    signed distance by reinitialisation that keeps the front's sub-cell position, and only
+    a narrow band of 8 x 8 tiles around the front is touched, so that a step costs what
+    the front costs, not the grid; beyond the band phi is clamped to +/- :attr:`width`.
 
     Parameters
     ----------
@@ -68,6 +76,20 @@ class Simulation:
     max_dt : float, optional
         Longest step in seconds (for example the time resolution of a drift callable that
         may be still at times); by default unlimited.
+
+    Attributes
+    ----------
+    domain : Domain
+        The grid.
+    phi : ndarray (ny, nx)
+        The level set, a view of ``domain.grid["phi"]`` updated in place (the newest
+        simulation on a domain owns that array).
+    time : float
+        Seconds since the start.
+    steps, reinits : int
+        Steps taken and reinitialisations done.
+    width : float
+        Half-width of the narrow band in metres.
 
     Raises
     ------

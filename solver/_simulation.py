@@ -139,6 +139,7 @@ class Simulation:
         self._growth, self._g_uniform = check_field(growth, "growth", shape, self.dtype)
         self._gmax = float(np.abs(self._growth).max())
         self._drift_fn: Callable[[float], tuple] | None = None
+        self._drift_memo: dict[float, tuple[np.ndarray, np.ndarray, bool]] = {}
         if callable(drift):
             self._drift_fn = drift
             self._drift = None
@@ -225,7 +226,15 @@ class Simulation:
         if self._drift_fn is None:
             assert self._drift is not None
             return self._drift
-        return self._check_drift(self._drift_fn(t), f"drift({t:g})")
+        # The step size search and the step ask for the same few times: evaluate (and
+        # validate) each once.
+        hit = self._drift_memo.get(t)
+        if hit is None:
+            hit = self._check_drift(self._drift_fn(t), f"drift({t:g})")
+            if len(self._drift_memo) >= 2:  # two arrays each, at most
+                self._drift_memo.pop(next(iter(self._drift_memo)))
+            self._drift_memo[t] = hit
+        return hit
 
     @staticmethod
     def _max_speed(drift: tuple[np.ndarray, np.ndarray, bool]) -> float:

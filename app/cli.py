@@ -247,9 +247,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         command-line mistake, 130 when interrupted.
     """
     argv = list(sys.argv[1:] if argv is None else argv)
-    if not argv or (argv[0] not in ("run", "view", "-h", "--help", "--version")):
+    first = argv[0] if argv else ""
+    implicit = first not in ("run", "view", "-h", "--help", "--version")
+    if implicit:
         argv.insert(0, "run")
     try:
+        if implicit and first.isidentifier() and not Path(first).exists():  # a mistyped command
+            raise _UsageError(
+                f"unknown command {first!r}; use 'bloomfront run' or 'bloomfront view', "
+                "optionally with a SCENARIO.toml (see 'bloomfront --help')"
+            )
         args = build_parser().parse_args(argv)
         return _view(args) if args.command == "view" else _run(args)
     except _UsageError as error:

@@ -34,6 +34,9 @@ from app.case import Case
 
 __all__ = ["RunResult", "run_case", "snapshot"]
 
+#: Seconds before the progress bar shows, so that a quick run prints nothing.
+PROGRESS_DELAY_S = 0.5
+
 
 @dataclass
 class RunResult:
@@ -82,7 +85,7 @@ def _progress(total: float, quiet: bool):
         "[{elapsed}<{remaining}]",
         disable=quiet,
         leave=False,
-        delay=0.5,
+        delay=PROGRESS_DELAY_S,
         dynamic_ncols=True,
     )
 

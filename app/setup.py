@@ -17,7 +17,7 @@ import solver
 from app import forcing, units
 from app.case import Case
 from app.errors import ScenarioError
-from app.scenario import DEFAULT_START, Scenario, SeedSpec
+from app.scenario import DEFAULT_START, Scenario
 
 __all__ = [
     "auto_seed",
@@ -118,19 +118,14 @@ def grid_lonlat(domain: solver.Domain, projection: gis.Projection):
     return projection.inverse(xx, yy)
 
 
-def _where(seed: SeedSpec) -> str:
-    return f"lon {seed.lon:.4f}, lat {seed.lat:.4f}"
-
-
 def _check_seed(
-    k: int, seed: SeedSpec, x: float, y: float, domain: solver.Domain, projection: gis.Projection
+    name: str, x: float, y: float, domain: solver.Domain, projection: gis.Projection
 ) -> None:
+    """Raise when the seed ``name`` at (x, y) is off the grid or on land."""
     ny, nx = domain.shape
     fi, fj = domain.index_of(x, y)
     if not (0 <= fi <= nx - 1 and 0 <= fj <= ny - 1):
-        raise ScenarioError(
-            f"seed {k} ({_where(seed)}) is outside the lake's grid; move it onto the lake"
-        )
+        raise ScenarioError(f"{name} is outside the lake's grid; move it onto the lake")
     i, j = int(round(fi)), int(round(fj))
     if not domain.solid[j, i]:
         return
@@ -139,7 +134,7 @@ def _check_seed(
     lon, lat = projection.inverse(wx, wy)
     away = float(np.hypot(wx - x, wy - y))
     raise ScenarioError(
-        f"seed {k} ({_where(seed)}) is on land at this grid's resolution; the nearest water "
+        f"{name} is on land at this grid's resolution; the nearest water "
         f"is {units.format_length(away)} away, at lon {float(lon):.4f}, lat {float(lat):.4f}"
     )
 
@@ -176,7 +171,8 @@ def initial_phi(
         x, y = projection.forward(lon, lat)
         x, y = np.atleast_1d(x), np.atleast_1d(y)
         for k, seed in enumerate(scenario.seeds, start=1):
-            _check_seed(k, seed, float(x[k - 1]), float(y[k - 1]), domain, projection)
+            name = f"{scenario.source}: seed {k} (lon {seed.lon:.4f}, lat {seed.lat:.4f})"
+            _check_seed(name, float(x[k - 1]), float(y[k - 1]), domain, projection)
         discs = [
             (float(a), float(b), s.radius) for a, b, s in zip(x, y, scenario.seeds, strict=True)
         ]

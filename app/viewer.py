@@ -328,18 +328,49 @@ class Viewer:
         self.scene.close()
 
 
+def _x_display_opens(name: str) -> bool | None:
+    """Whether X display ``name`` accepts a connection; None when libX11 is not found."""
+    import ctypes
+    import ctypes.util
+
+    library = ctypes.util.find_library("X11")
+    if library is None:
+        return None
+    x11 = ctypes.CDLL(library)
+    x11.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    x11.XOpenDisplay.restype = ctypes.c_void_p
+    x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    connection = x11.XOpenDisplay(name.encode())
+    if not connection:
+        return False
+    x11.XCloseDisplay(connection)
+    return True
+
+
 def check_display() -> None:
     """Raise :class:`~app.errors.DisplayError` when no window can be opened.
 
-    On Linux and the BSDs a window needs an X display (the ``DISPLAY`` variable).
+    On Linux and the BSDs a window needs an X display: the ``DISPLAY`` variable must be
+    set and its X server must accept a connection.
+
+    Raises
+    ------
+    DisplayError
+        Naming what is missing and suggesting ``bloomfront run``.
     """
-    if sys.platform.startswith(("linux", "freebsd", "openbsd", "netbsd")) and not os.environ.get(
-        "DISPLAY"
-    ):
-        raise DisplayError(
-            "no display for the viewer: DISPLAY is not set (no X server, e.g. over ssh "
-            "without -X); use `bloomfront run` to write frames and a movie instead"
-        )
+    if not sys.platform.startswith(("linux", "freebsd", "openbsd", "netbsd")):
+        return
+    display = os.environ.get("DISPLAY")
+    if not display:
+        reason = "DISPLAY is not set (no X server, e.g. over ssh without -X)"
+    elif _x_display_opens(display) is False:
+        reason = f"cannot connect to the X server of DISPLAY={display}"
+    else:
+        return
+    raise DisplayError(
+        f"no display for the viewer: {reason}; use `bloomfront run` to write frames and a "
+        "movie instead"
+    )
 
 
 def view(case: Case) -> None:

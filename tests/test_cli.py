@@ -180,6 +180,30 @@ def test_options_on_an_outline_file(tmp_path, capsys):
     assert feature["geometry"]["type"] == "Polygon"  # the one automatic seed
 
 
+@pytest.mark.parametrize("quiet", [False, True])
+def test_progress_bar_and_quiet(tmp_path, monkeypatch, capsys, quiet):
+    import app.run
+
+    monkeypatch.setattr(app.run, "PROGRESS_DELAY_S", 0.0)  # show it even on a quick run
+    lake = square_lake(tmp_path / "square.geojson")
+    args = ["run", "--lake", str(lake), "--out", str(tmp_path / "out"), "--cells", "32"]
+    args += ["--frames", "2", "--size", "64x48", "--duration", "3 h"]
+    assert main(args + ["--quiet"] * quiet) == 0
+    _, err = capsys.readouterr()
+    if quiet:
+        assert err == ""
+    else:
+        assert "/3.0 h simulated" in err  # in simulated hours
+
+
+def test_a_mistyped_command(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    rc = main(["vew", "--out", "out"])
+    assert rc == 2
+    assert_one_line_error(capsys, rc, "unknown command 'vew'", "'bloomfront view'")
+    assert not (tmp_path / "out").exists()
+
+
 def test_lake_at_option(tmp_path):
     out = tmp_path / "out"
     rc = main(
@@ -237,7 +261,7 @@ def test_image_option_with_a_world_file(tmp_path, capsys):
     ring = np.array(feature["geometry"]["coordinates"][0])
     assert np.all((120.0 < ring[:, 0]) & (ring[:, 0] < 120.06))
     assert np.all((31.0 < ring[:, 1]) & (ring[:, 1] < 31.06))
-    assert (tmp_path / "m.gif").stat().st_size > 0
+    assert iio.immeta(tmp_path / "m.gif", index=0)["duration"] == 500  # --fps 2
 
 
 def test_view_hands_the_case_to_the_viewer(monkeypatch, tmp_path):
@@ -245,6 +269,7 @@ def test_view_hands_the_case_to_the_viewer(monkeypatch, tmp_path):
 
     seen = []
     monkeypatch.setenv("DISPLAY", ":99")
+    monkeypatch.setattr(app.viewer, "_x_display_opens", lambda name: True)
     monkeypatch.setattr(app.viewer, "view", seen.append)
     lake = square_lake(tmp_path / "square.geojson")
     assert main(["view", "--lake", str(lake), "--cells", "32", "--duration", "1 h"]) == 0
@@ -278,7 +303,11 @@ lat = 31.5
             [],
             ["growth.speed = '1 m/fortnight'", "unknown speed unit", "m/s"],
         ),
-        (SEED_ON_LAND, [], ["seed 1 (lon 120.6000, lat 31.5000) is on land", "nearest water"]),
+        (
+            SEED_ON_LAND,
+            [],
+            ["s.toml: seed 1 (lon 120.6000, lat 31.5000) is on land", "nearest water"],
+        ),
         (None, ["--duration", "2 fortnights"], ["--duration", "unknown time unit 'fortnights'"]),
         (None, ["--size", "big"], ["--size = 'big' is not a frame size"]),
         (None, ["--lake-at", "here"], ["--lake-at 'here' is not LON,LAT"]),
@@ -348,6 +377,17 @@ def test_view_without_display_suggests_run(monkeypatch, capsys):
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     rc = main(["view"])
     line = assert_one_line_error(capsys, rc, "display")
+    assert "bloomfront run" in line
+
+
+def test_view_with_an_unreachable_x_server(monkeypatch, capsys):
+    import ctypes.util
+
+    if ctypes.util.find_library("X11") is None:
+        pytest.skip("libX11 not found")
+    monkeypatch.setenv("DISPLAY", ":4093")  # no X server listens there
+    rc = main(["view", "--cells", "32", "--duration", "1 h"])
+    line = assert_one_line_error(capsys, rc, "cannot connect to the X server of DISPLAY=:4093")
     assert "bloomfront run" in line
 
 

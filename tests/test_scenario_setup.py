@@ -60,6 +60,29 @@ def test_seed_outside_the_grid(grid):
         initial_phi(scenario("[[seeds]]\nlon = 121.5\nlat = 31.2\n"), domain, projection)
 
 
+def test_seed_on_land_names_the_nearest_water(grid):
+    import re
+
+    domain, projection, _ = grid
+    with pytest.raises(ScenarioError) as caught:
+        initial_phi(scenario("[[seeds]]\nlon = 120.6\nlat = 31.5\n"), domain, projection)
+    message = str(caught.value)
+    assert message.startswith("t.toml: seed 1 (lon 120.6000, lat 31.5000) is on land")
+    km, lon, lat = map(
+        float, re.search(r"is ([\d.]+) km away, at lon ([\d.]+), lat ([\d.]+)", message).groups()
+    )
+    x, y = projection.forward(lon, lat)
+    i, j = (round(float(v)) for v in domain.index_of(x, y))
+    assert not domain.solid[j, i]  # the suggested point is water
+    x0, y0 = projection.forward(120.6, 31.5)
+    assert np.hypot(x - x0, y - y0) / 1e3 == pytest.approx(km, abs=0.1)
+    # and no water cell is nearer than the one named
+    xs, ys = domain.coordinates()
+    xx, yy = np.meshgrid(xs, ys)
+    nearest = np.hypot(xx - x0, yy - y0)[~domain.solid].min()
+    assert nearest / 1e3 == pytest.approx(km, abs=0.1)
+
+
 def test_growth_raster_is_sampled_on_the_grid(grid, tmp_path):
     domain, projection, _ = grid
     (tmp_path / "g.asc").write_text(

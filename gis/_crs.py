@@ -10,9 +10,18 @@ import pyproj
 
 from ._errors import GISError
 
-__all__ = ["check_lonlat", "crs_from_prj", "parse_crs", "to_lonlat", "transformer"]
+__all__ = [
+    "WGS84",
+    "check_lonlat",
+    "crs_from_prj",
+    "from_lonlat",
+    "parse_crs",
+    "to_lonlat",
+    "transformer",
+]
 
-_WGS84 = pyproj.CRS.from_epsg(4326)
+#: lon/lat on WGS84 (EPSG:4326), the CRS of every outline.
+WGS84 = pyproj.CRS.from_epsg(4326)
 
 
 @lru_cache(maxsize=32)
@@ -119,10 +128,33 @@ def to_lonlat(xy: np.ndarray, crs: pyproj.CRS | None) -> np.ndarray:
         (n, 2) float64 lon/lat.
     """
     xy = np.asarray(xy, dtype=np.float64)
-    if crs is None or crs == _WGS84:
+    if crs is None or crs == WGS84:
         return xy
-    lon, lat = transformer(crs, _WGS84).transform(xy[:, 0], xy[:, 1])
+    lon, lat = transformer(crs, WGS84).transform(xy[:, 0], xy[:, 1])
     return np.column_stack([lon, lat])
+
+
+def from_lonlat(
+    lon: np.ndarray, lat: np.ndarray, crs: pyproj.CRS | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Convert lon/lat WGS84 to coordinates in ``crs`` (the inverse of :func:`to_lonlat`).
+
+    Parameters
+    ----------
+    lon, lat : numpy.ndarray
+        Degrees.
+    crs : pyproj.CRS or None
+        The target CRS; None means lon/lat WGS84 (no change).
+
+    Returns
+    -------
+    x, y : numpy.ndarray
+        Coordinates in ``crs``, of the input's shape.
+    """
+    if crs is None or crs == WGS84:
+        return np.asarray(lon), np.asarray(lat)
+    x, y = transformer(WGS84, crs).transform(lon, lat)
+    return np.asarray(x), np.asarray(y)
 
 
 def check_lonlat(lonlat: np.ndarray, where: str) -> None:

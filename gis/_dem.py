@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pyproj
 
-from ._crs import crs_from_prj
+from ._crs import WGS84, crs_from_prj
 from ._errors import GISError
 
 __all__ = ["DEM", "read_dem"]
@@ -108,10 +108,18 @@ def _read_ascii(path: Path) -> DEM:
             "an ESRI ASCII grid (.asc) or an SRTM .hgt tile"
         )
     ncols, nrows, cell = int(header["ncols"]), int(header["nrows"]), header["cellsize"]
+    if ncols < 2 or nrows < 2 or not (np.isfinite(cell) and cell > 0):
+        raise GISError(
+            f"{path}: the header's ncols {ncols}, nrows {nrows}, cellsize {cell:g} do not make "
+            "a grid (needs 2 or more columns and rows and a positive cellsize); fix the header"
+        )
     try:
         values = np.loadtxt(path, skiprows=skip, dtype=np.float64, ndmin=2)
     except ValueError as exc:
-        raise GISError(f"{path}: the grid's numbers cannot be read ({exc})") from None
+        raise GISError(
+            f"{path}: the grid's numbers cannot be read ({exc}); after the header, each of "
+            "the nrows lines must hold ncols numbers"
+        ) from None
     if values.shape != (nrows, ncols):
         raise GISError(
             f"{path}: the header says {nrows} x {ncols} values, the file has "
@@ -123,7 +131,7 @@ def _read_ascii(path: Path) -> DEM:
     x0 = header.get("xllcenter", header.get("xllcorner", 0.0) + 0.5 * cell)
     y0 = header.get("yllcenter", header.get("yllcorner", 0.0) + 0.5 * cell)
     prj = path.with_suffix(".prj")
-    crs = crs_from_prj(prj) if prj.is_file() else pyproj.CRS.from_epsg(4326)
+    crs = crs_from_prj(prj) if prj.is_file() else WGS84
     return DEM(values[::-1].copy(), float(x0), float(y0), cell, cell, crs, str(path))
 
 
@@ -151,7 +159,7 @@ def _read_hgt(path: Path) -> DEM:
         float(lat),
         step,
         step,
-        pyproj.CRS.from_epsg(4326),
+        WGS84,
         str(path),
     )
 
@@ -176,7 +184,7 @@ def _read_geotiff_dem(path: Path) -> DEM:
         float(f + e * (h - 1)),
         float(a),
         float(-e),
-        crs or pyproj.CRS.from_epsg(4326),
+        crs or WGS84,
         str(path),
     )
 
@@ -205,7 +213,10 @@ def read_dem(path: str | PathLike[str]) -> DEM:
     """
     path = Path(path)
     if not path.is_file():
-        raise GISError(f"{path}: DEM file not found; give an ESRI ASCII grid or SRTM .hgt")
+        raise GISError(
+            f"{path}: DEM file not found; give an ESRI ASCII grid (.asc), an SRTM tile (.hgt) "
+            "or a GeoTIFF (.tif)"
+        )
     suffix = path.suffix.lower()
     if suffix == ".hgt":
         return _read_hgt(path)

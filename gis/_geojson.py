@@ -14,27 +14,37 @@ from .outline import Polygon
 __all__ = ["read_geojson"]
 
 
-def _polygons_of(geom: object, where: str, out: list[list]) -> None:
+def _list(value: object) -> list:
+    return value if isinstance(value, list) else []
+
+
+def _is_ring(a: np.ndarray) -> bool:
+    return a.ndim == 2 and a.shape[1] >= 2 and len(a) >= 3
+
+
+def _polygons_of(geom: object, out: list) -> None:
+    """Collect the ring lists of every (Multi)Polygon in a GeoJSON object, depth first."""
     if not isinstance(geom, dict):
         return
     kind = geom.get("type")
     if kind == "FeatureCollection":
-        for feature in geom.get("features") or []:
-            _polygons_of(feature, where, out)
+        for feature in _list(geom.get("features")):
+            _polygons_of(feature, out)
     elif kind == "Feature":
-        _polygons_of(geom.get("geometry"), where, out)
+        _polygons_of(geom.get("geometry"), out)
     elif kind == "GeometryCollection":
-        for part in geom.get("geometries") or []:
-            _polygons_of(part, where, out)
+        for part in _list(geom.get("geometries")):
+            _polygons_of(part, out)
     elif kind == "Polygon":
-        out.append(geom.get("coordinates") or [])
+        out.append(geom.get("coordinates"))
     elif kind == "MultiPolygon":
-        out.extend(geom.get("coordinates") or [])
+        parts = geom.get("coordinates")
+        out.extend(parts if isinstance(parts, list) else [parts])
 
 
 def _name_of(doc: dict) -> str:
-    features = doc.get("features") if doc.get("type") == "FeatureCollection" else [doc]
-    for feature in features or []:
+    features = _list(doc.get("features")) if doc.get("type") == "FeatureCollection" else [doc]
+    for feature in features:
         props = feature.get("properties") if isinstance(feature, dict) else None
         if isinstance(props, dict):
             for key in ("name:en", "name", "NAME"):
@@ -76,13 +86,12 @@ def read_geojson(path: Path, crs: object = None) -> tuple[list[Polygon], str]:
             f"{path}: not a GeoJSON object (no 'type' member); give a Polygon, MultiPolygon, "
             "Feature or FeatureCollection"
         )
-    if crs is None and isinstance(doc.get("crs"), dict):
-        name = (doc["crs"].get("properties") or {}).get("name")
-        if name:
-            crs = name
+    legacy = doc.get("crs")
+    if crs is None and isinstance(legacy, dict) and isinstance(legacy.get("properties"), dict):
+        crs = legacy["properties"].get("name") or None
     crs_obj = parse_crs(crs, str(path)) if crs is not None else None
-    raw: list[list] = []
-    _polygons_of(doc, str(path), raw)
+    raw: list = []
+    _polygons_of(doc, raw)
     polygons = []
     for rings in raw:
         try:
@@ -92,9 +101,10 @@ def read_geojson(path: Path, crs: object = None) -> tuple[list[Polygon], str]:
                 f"{path}: malformed polygon coordinates; each ring must be a list of "
                 "[lon, lat] positions"
             ) from None
-        arrays = [a for a in arrays if a.ndim == 2 and a.shape[1] >= 2 and len(a) >= 3]
-        if not arrays:
+        # a ring that is not a list of positions has no area: leave it (and, for an
+        # exterior, its polygon) out, as Outline does with rings of under 3 vertices
+        if not arrays or not _is_ring(arrays[0]):
             continue
-        arrays = [to_lonlat(a[:, :2], crs_obj) for a in arrays]
-        polygons.append(Polygon(arrays[0], tuple(arrays[1:])))
+        rings_ll = [to_lonlat(a[:, :2], crs_obj) for a in arrays if _is_ring(a)]
+        polygons.append(Polygon(rings_ll[0], tuple(rings_ll[1:])))
     return polygons, _name_of(doc)

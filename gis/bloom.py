@@ -22,7 +22,7 @@ from ._errors import GISError
 from .image import GeoImage, _cells, _grid_points, _sample, patch_average, read_image
 from .outline import read_outline
 from .projection import Projection
-from .rasterize import project_rings, water_fraction
+from .rasterize import grid_shape, project_rings, water_fraction
 
 __all__ = ["DEFAULT_COLOUR_THRESHOLD", "bloom_index", "bloom_pixels", "read_bloom_map"]
 
@@ -85,9 +85,10 @@ def bloom_pixels(
     Parameters
     ----------
     image : array_like or GeoImage
-        A bool mask (True = bloom); a one-band image (two values: the higher is bloom;
-        more: an index cut at ``threshold``); or an RGB picture of an index drawn with
-        ``colormap`` (with ``colormap=None``, a black/white mask picture).
+        A bool mask (True = bloom); a one-band image or a grey RGB picture (two values:
+        the higher is bloom, as in a black/white mask; more: an index cut at
+        ``threshold``); or a colour RGB picture of an index drawn with ``colormap``
+        (with ``colormap=None`` it is taken as grey).
     threshold : float, optional
         The cut: bloom where index >= threshold. Default: 0.6 of the colormap's range for
         pictures (:data:`DEFAULT_COLOUR_THRESHOLD`), Otsu's threshold for one-band index
@@ -99,20 +100,40 @@ def bloom_pixels(
     -------
     numpy.ndarray
         bool (H, W), True on bloom, in the image's orientation (row 0 at the top).
+
+    Raises
+    ------
+    GISError
+        When ``threshold`` is not a number, the map has no data, or a colour picture has
+        no colour of ``colormap``.
     """
     pixels = image.pixels if isinstance(image, GeoImage) else np.asarray(image)
+    where = image.source if isinstance(image, GeoImage) and image.source else "bloom map"
     if pixels.dtype == bool and pixels.ndim == 2:
         return pixels.copy()
-    if pixels.ndim == 3 and pixels.shape[2] >= 3 and colormap is not None:
-        index = bloom_index(pixels, colormap)
-        cut = DEFAULT_COLOUR_THRESHOLD if threshold is None else float(threshold)
-        with np.errstate(invalid="ignore"):
+    if threshold is not None:
+        try:
+            threshold = float(threshold)
+        except (TypeError, ValueError):
+            raise GISError(f"threshold={threshold!r} must be a number (the index cut)") from None
+    if pixels.ndim == 3 and pixels.shape[2] >= 3:
+        grey = np.all(pixels[:, :, :3] == pixels[:, :, :1], axis=2).all()
+        if colormap is not None and not grey:
+            index = bloom_index(pixels, colormap)
+            if np.isnan(index).all():
+                raise GISError(
+                    f"{where}: no pixel has a colour of the colormap {colormap!r}; give the "
+                    "colormap the picture was drawn with, or colormap=None for a mask picture"
+                )
+            cut = DEFAULT_COLOUR_THRESHOLD if threshold is None else threshold
             return np.nan_to_num(index, nan=-np.inf) >= cut
-    band = pixels.mean(axis=2) if pixels.ndim == 3 else pixels.astype(np.float64)
+        band = pixels[:, :, :3].astype(np.float64).mean(axis=2)  # a grey or mask picture
+    else:
+        band = pixels.astype(np.float64)
     finite = np.isfinite(band)
     values = np.unique(band[finite])
     if len(values) == 0:
-        raise GISError("the bloom map has no data (every pixel is NaN)")
+        raise GISError(f"{where}: the bloom map has no data (every pixel is NaN)")
     if threshold is None:
         if len(values) <= 2:
             return finite & (band == values[-1]) & (len(values) == 2)
@@ -122,7 +143,7 @@ def bloom_pixels(
         t, _ = cv2.threshold(scaled[finite], 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
         threshold = lo + (t + 0.5) / 255 * (hi - lo)
     with np.errstate(invalid="ignore"):
-        return finite & (band >= float(threshold))
+        return finite & (band >= threshold)
 
 
 def read_bloom_map(
@@ -179,37 +200,33 @@ def read_bloom_map(
     Raises
     ------
     GISError
-        On a missing or unreadable file, or a ``solid`` of the wrong shape.
+        On a missing or unreadable file, a bad or too big grid, a ``solid`` of the wrong
+        shape, a georeferenced image that does not overlap the grid, or a bad threshold.
     """
-    ny, nx = shape
-    if solid is not None and np.shape(solid) != (ny, nx):
-        raise GISError(f"solid has shape {np.shape(solid)}, the grid is {(ny, nx)}")
-    image: GeoImage | None = None
-    if isinstance(source, GeoImage):
-        image = source
-    elif isinstance(source, np.ndarray):
-        image = GeoImage(source, source="bloom map array")
+    shape = grid_shape(shape, spacing, "read_bloom_map")
+    if solid is not None and np.shape(solid) != shape:
+        raise GISError(f"read_bloom_map: solid has shape {np.shape(solid)}, the grid is {shape}")
+    if isinstance(source, (GeoImage, np.ndarray)):
+        image = source if isinstance(source, GeoImage) else GeoImage(source, source="bloom map")
+    elif Path(source).suffix.lower() in (".geojson", ".json", ".shp"):
+        image = None
+        rings = project_rings(read_outline(source, crs=crs), projection)
+        bloom = water_fraction(rings, shape, spacing, origin, supersample) >= 0.5
+    elif not Path(source).is_file():
+        raise GISError(
+            f"{source}: bloom map not found; give a GeoJSON/Shapefile of the bloom or a "
+            "georeferenced image (PNG + world file)"
+        )
     else:
-        path = Path(source)
-        if path.suffix.lower() in (".geojson", ".json", ".shp"):
-            outline = read_outline(path, crs=crs)
-            rings = project_rings(outline, projection)
-            sp = spacing if np.isscalar(spacing) else spacing[0]
-            bloom = water_fraction(rings, (ny, nx), float(sp), origin, supersample) >= 0.5
-            return bloom & ~solid if solid is not None else bloom
-        if not path.is_file():
-            raise GISError(
-                f"{path}: bloom map not found; give a GeoJSON/Shapefile of the bloom or a "
-                "georeferenced image (PNG + world file)"
-            )
-        image = read_image(path, crs=crs, world_file=world_file)
-    pixels = bloom_pixels(image, threshold, colormap)
-    if image.valid is not None:
-        pixels &= image.valid
-    if image.georeferenced:
-        col, row = _grid_points(projection, (ny, nx), spacing, origin, image, supersample)
-        samples = _sample(pixels, col, row, False)
-        bloom = _cells(samples, (ny, nx), supersample).mean(axis=2) >= 0.5
-    else:
-        bloom = np.ascontiguousarray((patch_average(pixels, (ny, nx)) >= 0.5)[::-1])
+        image = read_image(source, crs=crs, world_file=world_file)
+    if image is not None:
+        pixels = bloom_pixels(image, threshold, colormap)
+        if image.valid is not None:
+            pixels &= image.valid
+        if image.georeferenced:
+            col, row = _grid_points(projection, shape, spacing, origin, image, supersample)
+            samples = _sample(pixels, col, row, False)
+            bloom = _cells(samples, shape, supersample).mean(axis=2) >= 0.5
+        else:  # laid over the whole grid
+            bloom = np.ascontiguousarray((patch_average(pixels, shape) >= 0.5)[::-1])
     return bloom & ~np.asarray(solid, bool) if solid is not None else bloom

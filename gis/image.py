@@ -19,9 +19,10 @@ import numpy as np
 import pyproj
 from scipy.interpolate import RectBivariateSpline
 
-from ._crs import crs_from_prj, parse_crs, transformer
+from ._crs import WGS84, crs_from_prj, from_lonlat, parse_crs
 from ._errors import GISError
 from .projection import Projection
+from .rasterize import check_grid_size, grid_shape, grid_spacing
 
 __all__ = [
     "GeoImage",
@@ -40,7 +41,6 @@ _WORLD_SUFFIXES = {
     ".tif": (".tfw", ".tifw"),
     ".tiff": (".tfw", ".tiffw"),
 }
-_WGS84 = pyproj.CRS.from_epsg(4326)
 
 
 @dataclass(frozen=True, eq=False)
@@ -196,7 +196,7 @@ def read_image(
         elif path.with_suffix(".prj").is_file():
             crs_obj = crs_from_prj(path.with_suffix(".prj"))
         elif tif_crs is not None:
-            crs_obj = None if tif_crs == _WGS84 else tif_crs
+            crs_obj = None if tif_crs == WGS84 else tif_crs
         else:
             c, f = transform[4], transform[5]
             if abs(c) > 180 or abs(f) > 90:
@@ -236,9 +236,10 @@ def _to_rgb8(pixels: np.ndarray) -> np.ndarray:
         pixels = pixels.astype(np.uint8) * 255
     if pixels.dtype != np.uint8:
         p = pixels.astype(np.float64)
-        lo, hi = np.nanmin(p), np.nanmax(p)
+        finite = p[np.isfinite(p)]
+        lo, hi = (finite.min(), finite.max()) if finite.size else (0.0, 0.0)
         p = (p - lo) / (hi - lo) * 255 if hi > lo else np.zeros_like(p)
-        pixels = np.nan_to_num(p).astype(np.uint8)
+        pixels = np.nan_to_num(p, nan=0.0, posinf=255.0, neginf=0.0).astype(np.uint8)
     if pixels.ndim == 2:
         pixels = np.repeat(pixels[:, :, None], 3, axis=2)
     return np.ascontiguousarray(pixels)
@@ -497,21 +498,22 @@ def patch_average(background: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
 
 
 def _grid_shape(cells: Any, h: int, w: int) -> tuple[int, int]:
-    if isinstance(cells, (int, np.integer)):
+    """``(ny, nx)`` of a grid over an (h, w) image: ``cells`` along its longer side, or a pair."""
+    if isinstance(cells, (int, np.integer)) and not isinstance(cells, bool):
         n = int(cells)
         if n < 2:
             raise GISError(f"cells={cells!r} must be 2 or more")
-        if w >= h:
-            return max(1, round(n * h / w)), n
-        return n, max(1, round(n * w / h))
-    try:
-        ny, nx = (int(v) for v in cells)
-    except (TypeError, ValueError):
-        raise GISError(
-            f"cells={cells!r} must be an integer (cells along the longer side) or (ny, nx)"
-        ) from None
-    if ny < 1 or nx < 1:
-        raise GISError(f"cells={cells!r}: (ny, nx) must be positive")
+        ny, nx = (max(1, round(n * h / w)), n) if w >= h else (n, max(1, round(n * w / h)))
+    else:
+        try:
+            ny, nx = (int(v) for v in cells)
+        except (TypeError, ValueError):
+            raise GISError(
+                f"cells={cells!r} must be an integer (cells along the longer side) or (ny, nx)"
+            ) from None
+        if ny < 1 or nx < 1:
+            raise GISError(f"cells={cells!r}: (ny, nx) must be positive")
+    check_grid_size(nx, ny, None, "voxelize_image")
     return ny, nx
 
 
@@ -542,8 +544,10 @@ def voxelize_image(image: Any, cells: int | tuple[int, int], hint: Any = None) -
     Raises
     ------
     GISError
-        When the image has no water or ``cells`` is bad.
+        When the image has no water, or ``cells`` is bad or too big for memory.
     """
+    if isinstance(image, (str, PathLike)):
+        image = read_image(image)
     pixels, _, _ = _as_pixels(image)
     shape = _grid_shape(cells, pixels.shape[0], pixels.shape[1])
     water = segment_water(image, hint)
@@ -559,46 +563,62 @@ def _grid_points(
     image: GeoImage,
     supersample: int,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Pixel (col, row) of ``supersample**2`` points in each grid cell, (ny, nx, s*s)."""
+    """Pixel (col, row) of ``supersample**2`` points in each cell: (ny * s, nx * s) each.
+
+    Raises when the image has no georeference, the grid is bad or too big, or no point
+    of the grid falls on the image.
+    """
+    where = image.source or "image"
     if image.transform is None:
         raise GISError(
-            f"{image.source or 'image'}: has no georeference, so it cannot be placed on "
+            f"{where}: has no georeference, so it cannot be placed on "
             "the lake's grid; give its world file (.pgw) and crs, or use "
             "voxelize_image(image, cells=(ny, nx)) to lay it over the whole grid"
         )
-    dx, dy = (spacing, spacing) if np.isscalar(spacing) else spacing
-    ny, nx = shape
+    ny, nx = grid_shape(shape, spacing, where)
+    dx, dy = grid_spacing(spacing, where)
     s = int(supersample)
     off = (np.arange(s) + 0.5) / s - 0.5
     xs = origin[0] + dx * (np.arange(nx)[:, None] + off[None, :]).ravel()
     ys = origin[1] + dy * (np.arange(ny)[:, None] + off[None, :]).ravel()
-    crs = image.crs or _WGS84
-    to_image = None if crs == _WGS84 else transformer(_WGS84, crs)
 
     def exact(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        gx, gy = np.meshgrid(x, y)
-        lon, lat = projection.inverse(gx, gy)
-        if to_image is not None:
-            lon, lat = to_image.transform(lon, lat)
-        return image.pixel_of(np.asarray(lon), np.asarray(lat))
+        lon, lat = projection.inverse(*np.meshgrid(x, y))
+        return image.pixel_of(*from_lonlat(lon, lat, image.crs))
 
     # the map is smooth: exact on a lattice every 16 samples, bicubic in between (the
     # error is far below a millimetre), unless the grid is small
     step = 16
     if len(xs) < 8 * step or len(ys) < 8 * step:
-        return exact(xs, ys)
-    kx = np.unique(np.r_[np.arange(0, len(xs), step), len(xs) - 1])
-    ky = np.unique(np.r_[np.arange(0, len(ys), step), len(ys) - 1])
-    col_c, row_c = exact(xs[kx], ys[ky])
-    col = RectBivariateSpline(ys[ky], xs[kx], col_c)(ys, xs)
-    row = RectBivariateSpline(ys[ky], xs[kx], row_c)(ys, xs)
+        col, row = exact(xs, ys)
+    else:
+        kx = np.unique(np.r_[np.arange(0, len(xs), step), len(xs) - 1])
+        ky = np.unique(np.r_[np.arange(0, len(ys), step), len(ys) - 1])
+        col_c, row_c = exact(xs[kx], ys[ky])
+        col = RectBivariateSpline(ys[ky], xs[kx], col_c)(ys, xs)
+        row = RectBivariateSpline(ys[ky], xs[kx], row_c)(ys, xs)
+    if not _on_image(image.shape, col, row).any():
+        h, w = image.shape
+        lon, lat = projection.inverse(xs[len(xs) // 2], ys[len(ys) // 2])
+        raise GISError(
+            f"{where}: the image ({w} x {h} pixels) does not overlap the grid centred at "
+            f"lon {float(lon):.5f}, lat {float(lat):.5f}; check its world file and its crs "
+            "(a world file in metres needs crs=..., e.g. 'EPSG:32651')"
+        )
     return col, row
 
 
+def _on_image(shape: tuple[int, int], col: np.ndarray, row: np.ndarray) -> np.ndarray:
+    """Tell where the nearest pixel of fractional (col, row) lies on an image of ``shape``."""
+    h, w = shape
+    c, r = np.rint(col), np.rint(row)
+    return (c >= 0) & (c < w) & (r >= 0) & (r < h)
+
+
 def _sample(values: np.ndarray, col: np.ndarray, row: np.ndarray, fill: Any) -> np.ndarray:
-    h, w = values.shape[:2]
+    """Pick the pixel of ``values`` nearest each fractional (col, row); ``fill`` off the image."""
+    inside = _on_image(values.shape[:2], col, row)
     c, r = np.rint(col).astype(np.int64), np.rint(row).astype(np.int64)
-    inside = (c >= 0) & (c < w) & (r >= 0) & (r < h)
     out = np.empty(col.shape + values.shape[2:], dtype=np.result_type(values, np.asarray(fill)))
     out[...] = fill
     out[inside] = values[r[inside], c[inside]]
@@ -651,12 +671,11 @@ def sample_image(
     Raises
     ------
     GISError
-        When the image has no georeference.
+        When the image has no georeference or does not overlap the grid, or the grid is
+        bad or too big for memory.
     """
     col, row = _grid_points(projection, shape, spacing, origin, image, 1)
-    h, w = image.shape
-    c, r = np.rint(col), np.rint(row)
-    inside = (c >= 0) & (c < w) & (r >= 0) & (r < h)
+    inside = _on_image(image.shape, col, row)
     if image.valid is not None:
         inside &= _sample(image.valid, col, row, False)
     return _sample(image.pixels, col, row, fill), inside
@@ -707,7 +726,8 @@ def voxelize_geoimage(
     Raises
     ------
     GISError
-        When the image has no georeference or no water.
+        When the image has no georeference, no water or does not overlap the grid, or
+        the grid is bad or too big for memory.
     """
     col, row = _grid_points(projection, shape, spacing, origin, image, supersample)
     if water is None:

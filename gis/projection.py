@@ -30,6 +30,18 @@ _WGS84 = Geodesic.WGS84
 _GEOD = pyproj.Geod(a=_WGS84.a, f=_WGS84.f)
 
 
+def _pair(a: object, b: object, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """Two float64 arrays broadcast together, or a GISError naming ``where``."""
+    try:
+        return np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float))
+    except (TypeError, ValueError):
+        shown = f"{a!r}, {b!r}"
+        shown = shown if len(shown) <= 80 else shown[:77] + "..."
+        raise GISError(
+            f"{where}: ({shown}) must be numbers or arrays of numbers of matching shapes"
+        ) from None
+
+
 def _check_engine(engine: str) -> None:
     if engine not in ("proj", "geographiclib"):
         raise GISError(f"engine={engine!r} is unknown; use 'proj' or 'geographiclib'")
@@ -55,7 +67,7 @@ class Projection:
     Raises
     ------
     GISError
-        When the centre is not lon/lat.
+        When the centre is not two numbers in lon/lat.
     """
 
     lon0: float
@@ -63,10 +75,13 @@ class Projection:
     engine: Engine = field(default="proj", compare=False)
 
     def __post_init__(self) -> None:
-        check_lonlat(np.array([[self.lon0, self.lat0]], dtype=float), "Projection centre")
+        lon0, lat0 = _pair(self.lon0, self.lat0, "Projection centre")
+        if lon0.shape != ():
+            raise GISError(f"Projection centre ({self.lon0!r}, {self.lat0!r}) must be two numbers")
+        check_lonlat(np.array([[lon0, lat0]]), "Projection centre")
         _check_engine(self.engine)
-        object.__setattr__(self, "lon0", float(self.lon0))
-        object.__setattr__(self, "lat0", float(self.lat0))
+        object.__setattr__(self, "lon0", float(lon0))
+        object.__setattr__(self, "lat0", float(lat0))
 
     @classmethod
     def for_outline(cls, outline: Outline, *, engine: Engine = "proj") -> Projection:
@@ -103,9 +118,9 @@ class Projection:
         Raises
         ------
         GISError
-            When a value is not finite or |lon| > 180 or |lat| > 90.
+            When a value is not a finite number, or |lon| > 180 or |lat| > 90.
         """
-        lon, lat = np.broadcast_arrays(np.asarray(lon, float), np.asarray(lat, float))
+        lon, lat = _pair(lon, lat, "Projection.forward")
         shape = lon.shape
         lon, lat = lon.ravel(), lat.ravel()
         check_lonlat(np.column_stack([lon, lat]), "Projection.forward")
@@ -141,9 +156,9 @@ class Projection:
         Raises
         ------
         GISError
-            When a value is not finite.
+            When a value is not a finite number.
         """
-        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        x, y = _pair(x, y, "Projection.inverse")
         shape = x.shape
         x, y = x.ravel(), y.ravel()
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):

@@ -12,7 +12,14 @@ from ._scanline import Crossings
 from .outline import Outline
 from .projection import Projection
 
-__all__ = ["grid_limit", "plan_grid", "rasterize"]
+__all__ = [
+    "check_grid_size",
+    "grid_limit",
+    "grid_shape",
+    "grid_spacing",
+    "plan_grid",
+    "rasterize",
+]
 
 #: Bytes a grid cell costs downstream (the solver keeps about eight float64 fields).
 BYTES_PER_CELL = 64
@@ -39,15 +46,79 @@ def grid_limit() -> int:
     return min(2**31 - 1, memory // BYTES_PER_CELL)
 
 
-def check_grid_size(nx: int, ny: int, spacing: float, where: str) -> None:
+def grid_shape(shape: object, spacing: object, where: str) -> tuple[int, int]:
+    """Check a grid given by its shape and cell size: ``(ny, nx)``.
+
+    Parameters
+    ----------
+    shape : (int, int)
+        ``(ny, nx)``.
+    spacing : float or (float, float)
+        Cell size in metres (see :func:`grid_spacing`).
+    where : str
+        The caller, for the message.
+
+    Returns
+    -------
+    tuple of int
+        ``(ny, nx)``.
+
+    Raises
+    ------
+    GISError
+        When the shape is not two whole numbers >= 1, the spacing is bad, or the grid
+        would not fit in memory.
+    """
+    try:
+        ny, nx = (int(n) for n in shape)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        ny = nx = 0
+    if ny < 1 or nx < 1:
+        raise GISError(f"{where}: grid shape={shape!r} must be (ny, nx), both 1 or more")
+    check_grid_size(nx, ny, min(grid_spacing(spacing, where)), where)
+    return ny, nx
+
+
+def grid_spacing(spacing: object, where: str) -> tuple[float, float]:
+    """Return a grid's cell size as ``(dx, dy)``, checked.
+
+    Parameters
+    ----------
+    spacing : float or (float, float)
+        Metres: one number for square cells, or ``(dx, dy)``.
+    where : str
+        The caller, for the message.
+
+    Returns
+    -------
+    tuple of float
+        ``(dx, dy)``, both finite and positive.
+
+    Raises
+    ------
+    GISError
+        When ``spacing`` is not one or two positive numbers.
+    """
+    try:
+        dx, dy = np.broadcast_to(np.asarray(spacing, dtype=np.float64), (2,))
+    except (TypeError, ValueError):
+        dx = dy = math.nan
+    if not (math.isfinite(dx) and math.isfinite(dy) and dx > 0 and dy > 0):
+        raise GISError(
+            f"{where}: spacing={spacing!r} must be a positive number of metres, or (dx, dy)"
+        )
+    return float(dx), float(dy)
+
+
+def check_grid_size(nx: int, ny: int, spacing: float | None, where: str) -> None:
     """Raise when an (ny, nx) grid would not fit in memory.
 
     Parameters
     ----------
     nx, ny : int
         Grid size.
-    spacing : float
-        Cell size in metres (for the message).
+    spacing : float or None
+        Cell size in metres (for the message), None when the grid has no size on the map.
     where : str
         The caller, for the message.
 
@@ -61,11 +132,16 @@ def check_grid_size(nx: int, ny: int, spacing: float, where: str) -> None:
         need = nx * ny * BYTES_PER_CELL / 2**30
         longest = max(nx, ny)
         ok = max(16, int(longest * math.sqrt(limit / (nx * ny))))
+        size = f" (spacing {spacing:g} m)" if spacing is not None else ""
+        coarser = (
+            f"a coarser spacing (at least {spacing * longest / ok:.4g} m) or "
+            if spacing is not None
+            else ""
+        )
         raise GISError(
-            f"{where}: a grid of {nx} x {ny} = {nx * ny:,} cells (spacing {spacing:g} m) "
-            f"would need about {need:.3g} GiB, more than this machine allows "
-            f"({limit:,} cells); use a coarser spacing (at least "
-            f"{spacing * longest / ok:.4g} m) or fewer cells (cells={ok} or less)"
+            f"{where}: a grid of {nx} x {ny} = {nx * ny:,} cells{size} would need about "
+            f"{need:.3g} GiB, more than this machine allows ({limit:,} cells); use "
+            f"{coarser}fewer cells (cells={ok} or less)"
         )
 
 
@@ -119,9 +195,15 @@ def plan_grid(
             )
         spacing = max(width, height) / (int(cells) - 2 * margin)
     else:
-        spacing = float(spacing)
-        if not (math.isfinite(spacing) and spacing > 0):
-            raise GISError(f"{where}: spacing={spacing!r} must be a positive number of metres")
+        dx, dy = grid_spacing(spacing, where)
+        if dx != dy:
+            raise GISError(f"{where}: spacing={spacing!r} must be one number (square cells)")
+        spacing = dx
+    if not math.isfinite(max(width, height) / spacing):
+        raise GISError(
+            f"{where}: spacing={spacing!r} m is far too fine for a grid of this lake; give "
+            f"a spacing in metres such as spacing={max(width, height) / 1000:.4g}"
+        )
     nx = max(1, math.ceil(width / spacing - 1e-9)) + 2 * margin
     ny = max(1, math.ceil(height / spacing - 1e-9)) + 2 * margin
     if cells is not None:  # the longer side has exactly `cells`
@@ -162,9 +244,9 @@ def project_rings(outline: Outline, projection: Projection) -> list[np.ndarray]:
 def water_fraction(
     rings_xy: list[np.ndarray],
     shape: tuple[int, int],
-    spacing: float,
+    spacing: float | tuple[float, float],
     origin: tuple[float, float],
-    supersample: int = 4,
+    supersample: int = 5,
 ) -> np.ndarray:
     """Compute the fraction of each cell inside the (projected) rings, by supersampling.
 
@@ -177,7 +259,7 @@ def water_fraction(
         Rings in metres (even-odd: holes are rings too).
     shape : tuple of int
         ``(ny, nx)``.
-    spacing : float
+    spacing : float or (float, float)
         Cell size in metres.
     origin : tuple of float
         Centre of cell ``[0, 0]``.
@@ -191,11 +273,11 @@ def water_fraction(
     """
     ny, nx = shape
     s = int(supersample)
-    step = spacing / s
-    # sub-pixel centres at integers: u = (x - (x0 - spacing/2)) / step - 0.5
-    left, bottom = origin[0] - 0.5 * spacing, origin[1] - 0.5 * spacing
+    dx, dy = grid_spacing(spacing, "water_fraction")
+    # sub-pixel centres at integers: u = (x - (x0 - dx/2)) / (dx/s) - 0.5
+    left, bottom = origin[0] - 0.5 * dx, origin[1] - 0.5 * dy
     rings_px = [
-        np.column_stack([(r[:, 0] - left) / step - 0.5, (r[:, 1] - bottom) / step - 0.5])
+        np.column_stack([(r[:, 0] - left) * s / dx - 0.5, (r[:, 1] - bottom) * s / dy - 0.5])
         for r in rings_xy
     ]
     crossings = Crossings(rings_px, ny * s)

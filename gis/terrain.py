@@ -6,13 +6,13 @@ from os import PathLike
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pyproj
 from scipy import ndimage
 
-from ._crs import transformer
+from ._crs import from_lonlat
 from ._dem import DEM, read_dem
 from ._errors import GISError
 from .projection import Projection
+from .rasterize import grid_spacing
 
 if TYPE_CHECKING:
     import pyvista as pv
@@ -21,8 +21,6 @@ __all__ = ["MIN_LAND_HEIGHT", "land_heights", "synthetic_relief", "terrain"]
 
 #: The lowest land height above the lake surface, metres (before exaggeration).
 MIN_LAND_HEIGHT = 0.5
-
-_WGS84 = pyproj.CRS.from_epsg(4326)
 
 
 def synthetic_relief(
@@ -66,7 +64,25 @@ def synthetic_relief(
 
 def _as_dems(dem: Any) -> list[DEM]:
     items = dem if isinstance(dem, (list, tuple)) else [dem]
+    for d in items:
+        if not isinstance(d, (DEM, str, PathLike)):
+            raise GISError(
+                f"terrain: dem={d!r} is not a DEM; give the path of an ESRI ASCII grid, an "
+                "SRTM .hgt tile or a GeoTIFF, a gis.DEM, or a list of them"
+            )
     return [d if isinstance(d, DEM) else read_dem(d) for d in items]
+
+
+def _number(value: object, name: str, minimum: float, *, strict: bool) -> float:
+    """``value`` as a finite float above (``strict``) or at ``minimum``, else a GISError."""
+    try:
+        number = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        number = np.nan
+    if not np.isfinite(number) or number < minimum or (strict and number == minimum):
+        bound = f" {'above' if strict else 'at least'} {minimum:g}" if minimum > -np.inf else ""
+        raise GISError(f"terrain: {name}={value!r} must be a finite number{bound}")
+    return number
 
 
 def land_heights(
@@ -110,12 +126,9 @@ def land_heights(
     lon, lat = projection.inverse(gx, gy)
     z = np.full(solid.shape, np.nan)
     for d in _as_dems(dem):
-        if d.crs == _WGS84:
-            x, y = lon, lat
-        else:
-            x, y = transformer(_WGS84, d.crs).transform(lon, lat)
+        x, y = from_lonlat(lon, lat, d.crs)
         todo = np.isnan(z)
-        z[todo] = d.sample(np.asarray(x)[todo], np.asarray(y)[todo])
+        z[todo] = d.sample(x[todo], y[todo])
     land_data = solid & np.isfinite(z)
     if not land_data.any():
         raise GISError(
@@ -191,11 +204,11 @@ def terrain(
             f"terrain: solid must be a bool (ny, nx) array, not {solid.dtype} "
             f"of shape {solid.shape}"
         )
-    dx, dy = (float(spacing), float(spacing)) if np.isscalar(spacing) else map(float, spacing)
-    if not (dx > 0 and dy > 0):
-        raise GISError(f"terrain: spacing={spacing!r} must be positive metres")
-    if not (np.isfinite(exaggeration) and exaggeration > 0):
-        raise GISError(f"terrain: exaggeration={exaggeration!r} must be a positive number")
+    dx, dy = grid_spacing(spacing, "terrain")
+    exaggeration = _number(exaggeration, "exaggeration", 0.0, strict=True)
+    height = _number(height, "height", 0.0, strict=False)
+    if lake_level is not None:
+        lake_level = _number(lake_level, "lake_level", -np.inf, strict=False)
     if dem is not None:
         if projection is None:
             raise GISError(

@@ -126,7 +126,6 @@ def from_table(
     section: str,
     where: str,
     base: Path | None = None,
-    extra: Mapping[str, Any] | None = None,
 ) -> T:
     """Build the dataclass ``cls`` from a TOML table.
 
@@ -142,8 +141,6 @@ def from_table(
         The file the table came from (for messages).
     base : pathlib.Path, optional
         Folder that relative paths are resolved against.
-    extra : Mapping, optional
-        Values already converted, passed through unchanged.
 
     Returns
     -------
@@ -159,7 +156,7 @@ def from_table(
     if not isinstance(table, Mapping):
         raise ScenarioError(f"{where}: [{section}] must be a table, not {table!r}")
     fields = {f.name: f for f in dataclasses.fields(cls) if f.init and not f.name.startswith("_")}
-    kwargs = dict(extra or {})
+    kwargs = {}
     for key, value in table.items():
         if key not in fields:
             raise unknown_key(key, list(fields), f"{where} [{section}]")

@@ -407,6 +407,8 @@ class GriddedDrift:
     """
 
     def __init__(self, ux: np.ndarray, uy: np.ndarray, time_s: np.ndarray | None = None):
+        if time_s is not None and len(time_s) == 1:  # one layer: a steady field
+            ux, uy, time_s = ux[0], uy[0], None
         self.ux, self.uy, self.time_s = ux, uy, time_s
 
     @property

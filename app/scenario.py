@@ -102,7 +102,21 @@ def _one_of(obj: Any, names: tuple[str, ...], section: str, required: bool) -> N
 
 
 @dataclass(frozen=True)
-class LakeSpec:
+class _Section:
+    """A table of a scenario file: its declared ranges are checked when it is made."""
+
+    SECTION: ClassVar[str] = ""
+
+    def __post_init__(self) -> None:
+        check(self, self.SECTION)
+        self._validate()
+
+    def _validate(self) -> None:
+        """Check what the declared ranges cannot say (nothing by default)."""
+
+
+@dataclass(frozen=True)
+class LakeSpec(_Section):
     """Where the lake comes from: exactly one of an outline file, a point, or a top-view image.
 
     Parameters
@@ -134,7 +148,7 @@ class LakeSpec:
     width: float | None = param(unit="length", lo=1.0, hi=1e7)
     center: tuple[float, float] | None = param(kind="pair")
 
-    def __post_init__(self) -> None:
+    def _validate(self) -> None:
         _one_of(self, ("file", "lake_at", "image"), self.SECTION, required=True)
         if self.lake_at is not None:
             lon, lat = self.lake_at
@@ -143,11 +157,10 @@ class LakeSpec:
         image_only = ("world_file", "crs", "width", "center")
         if self.image is None and any(getattr(self, n) is not None for n in image_only):
             raise ScenarioError(f"lake.{', lake.'.join(image_only)} go with lake.image")
-        check(self, self.SECTION)
 
 
 @dataclass(frozen=True)
-class GridSpec:
+class GridSpec(_Section):
     """The simulation grid: a number of cells across the lake, or a cell size.
 
     Parameters
@@ -165,12 +178,9 @@ class GridSpec:
     spacing: float | None = param(unit="length", lo=1.0, hi=1e5)
     margin: int = param(2, kind="int", lo=0, hi=1000)
 
-    def __post_init__(self) -> None:
-        check(self, self.SECTION)
-
 
 @dataclass(frozen=True)
-class SeedSpec:
+class SeedSpec(_Section):
     """One initial bloom patch: a disc on the water.
 
     Parameters
@@ -186,14 +196,13 @@ class SeedSpec:
     lat: float = param(None, kind="float", lo=-90.0, hi=90.0)
     radius: float = param(1000.0, unit="length", lo=0.0, hi=1e5, lo_open=True)
 
-    def __post_init__(self) -> None:
+    def _validate(self) -> None:
         if self.lon is None or self.lat is None:
             raise ScenarioError("every [[seeds]] entry needs lon and lat")
-        check(self, self.SECTION)
 
 
 @dataclass(frozen=True)
-class SeedMapSpec:
+class SeedMapSpec(_Section):
     """Initial patches from an observed bloom map (a georeferenced satellite picture).
 
     Parameters
@@ -222,13 +231,13 @@ class SeedMapSpec:
     threshold: float | None = param(kind="float")
     colormap: str = param("viridis", kind="str")
 
-    def __post_init__(self) -> None:
+    def _validate(self) -> None:
         if self.file is None:
             raise ScenarioError("[seed_map] needs file")
 
 
 @dataclass(frozen=True)
-class GrowthSpec:
+class GrowthSpec(_Section):
     """How fast the patch edge moves along its normal: one speed, or a raster of speeds.
 
     Parameters
@@ -246,15 +255,14 @@ class GrowthSpec:
     raster: Path | None = param(kind="path")
     unit: str = param("m/s", kind="str")
 
-    def __post_init__(self) -> None:
-        check(self, self.SECTION)
+    def _validate(self) -> None:
         parse(f"1 {self.unit}", "speed", name="growth.unit")
         if self.raster is not None and self.speed != 0.0:
             raise ScenarioError("[growth] gives speed and raster; give only one")
 
 
 @dataclass(frozen=True)
-class DriftSpec:
+class DriftSpec(_Section):
     """How the patches drift: one of four forms.
 
     Directions are degrees clockwise from north. A drift goes TOWARDS its direction (as
@@ -290,8 +298,7 @@ class DriftSpec:
     field: Path | None = param(kind="path")
     field_factor: float = param(1.0, kind="float", lo=-10.0, hi=10.0)
 
-    def __post_init__(self) -> None:
-        check(self, self.SECTION)
+    def _validate(self) -> None:
         parse(f"1 {self.speed_unit}", "speed", name="drift.speed_unit")
         _one_of(self, ("speed", "wind_speed", "station", "field"), self.SECTION, required=False)
         if (self.speed is None) != (self.towards is None):
@@ -309,7 +316,7 @@ class DriftSpec:
 
 
 @dataclass(frozen=True)
-class OutputSpec:
+class OutputSpec(_Section):
     """When results are recorded and what else is written.
 
     Parameters
@@ -334,8 +341,7 @@ class OutputSpec:
     movie: Path | None = param(kind="outpath")
     fps: int = param(10, kind="int", lo=1, hi=120)
 
-    def __post_init__(self) -> None:
-        check(self, self.SECTION)
+    def _validate(self) -> None:
         if self.every is not None and self.times is not None:
             raise ScenarioError("[output] gives every and times; give only one")
         if self.times is not None:
@@ -428,7 +434,7 @@ def _colour(value: Any, name: str) -> tuple[float, float, float]:
 
 
 @dataclass(frozen=True)
-class RenderSpec:
+class RenderSpec(_Section):
     """Drawing options; they map one to one onto :class:`app.case.RenderOptions`.
 
     Parameters
@@ -453,14 +459,13 @@ class RenderSpec:
     camera: str | None = param(kind="str")
     vertical_exaggeration: float | None = param(kind="float", lo=0.0, hi=1000.0)
 
-    def __post_init__(self) -> None:
+    def _validate(self) -> None:
         object.__setattr__(self, "size", parse_size(self.size))
         for name in ("bloom_color", "front_color"):
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, _colour(getattr(self, name), f"render.{name}"))
         if self.camera is not None and self.camera not in ("oblique", "top"):
             raise ScenarioError(f'render.camera = {self.camera!r}; use "oblique" or "top"')
-        check(self, self.SECTION)
 
     def options(self) -> Any:
         """Return the matching :class:`app.case.RenderOptions`."""
@@ -478,7 +483,7 @@ class RenderSpec:
 
 
 @dataclass(frozen=True)
-class TerrainSpec:
+class TerrainSpec(_Section):
     """The land drawn around the lake.
 
     Parameters
@@ -500,12 +505,9 @@ class TerrainSpec:
     lake_level: float | None = param(unit="length", lo=-1000.0, hi=9000.0)
     height: float = param(40.0, unit="length", lo=0.0, hi=9000.0)
 
-    def __post_init__(self) -> None:
-        check(self, self.SECTION)
-
 
 @dataclass(frozen=True)
-class SolverSpec:
+class SolverSpec(_Section):
     """Numerical settings handed to :class:`solver.Simulation` (its defaults when not given).
 
     Parameters
@@ -527,8 +529,7 @@ class SolverSpec:
     scheme: str | None = param(kind="str")
     max_dt: float | None = param(unit="time", lo=0.0, lo_open=True)
 
-    def __post_init__(self) -> None:
-        check(self, self.SECTION)
+    def _validate(self) -> None:
         if self.scheme is not None and self.scheme not in ("cubic", "bilinear"):
             raise ScenarioError(f'solver.scheme = {self.scheme!r}; use "cubic" or "bilinear"')
 

@@ -433,10 +433,6 @@ class Scene:
         self.plotter.reset_camera_clipping_range()
         self.camera = preset
 
-    def render(self) -> None:
-        """Render the current state."""
-        self.plotter.render()
-
     def screenshot(self) -> np.ndarray:
         """Render and return the picture.
 

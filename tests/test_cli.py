@@ -11,9 +11,11 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 import pyvista as pv
+from test_export import assert_valid_fronts
 
 import app.scenario
 from app.cli import main
+from app.export import ring_area
 
 SMALL = ["--cells", "120", "--frames", "3", "--size", "320x240", "--quiet"]
 TAIHU_BOUNDS = (119.89, 30.92, 120.61, 31.55)  # GSHHG Taihu, lon/lat
@@ -24,8 +26,13 @@ def read_area(path: Path) -> list[dict]:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(handle)]
 
 
-def square_lake(path: Path, lon0=120.0, lat0=31.0, size=0.1, island=0.02) -> Path:
-    """A square lake with a square island in the middle (a hole), as GeoJSON."""
+def square_lake(
+    path: Path, lon0=120.0, lat0=31.0, size=0.1, island=0.02, island_at=(0.25, 0.0)
+) -> Path:
+    """A square lake with a square island (a hole), as GeoJSON.
+
+    The island's centre is ``island_at`` (fractions of ``size``) from the lake's centre.
+    """
 
     def ring(c, h, ccw=True):
         pts = [
@@ -40,7 +47,10 @@ def square_lake(path: Path, lon0=120.0, lat0=31.0, size=0.1, island=0.02) -> Pat
     c = (lon0 + size / 2, lat0 + size / 2)
     geometry = {
         "type": "Polygon",
-        "coordinates": [ring(c, size / 2), ring((c[0] + size / 4, c[1]), island, False)],
+        "coordinates": [
+            ring(c, size / 2),
+            ring((c[0] + island_at[0] * size, c[1] + island_at[1] * size), island, False),
+        ],
     }
     path.write_text(
         json.dumps({"type": "Feature", "properties": {"name": "Square"}, "geometry": geometry})
@@ -91,19 +101,11 @@ def test_default_run_writes_consistent_outputs(default_run):
     assert iio.imread(frames[0]).shape[:2] == (240, 320)
 
     doc = json.loads((out / "fronts.geojson").read_text())
-    assert doc["type"] == "FeatureCollection" and len(doc["features"]) == 3
+    assert len(doc["features"]) == 3
+    assert_valid_fronts(doc, TAIHU_BOUNDS)
     for feature, row in zip(doc["features"], rows, strict=True):
         assert feature["properties"]["time_s"] == row["time_s"]
         assert feature["properties"]["time"][:7] in ("2021-05", "2021-06")
-        assert feature["geometry"]["type"] in ("Polygon", "MultiPolygon")
-        coords = np.concatenate(
-            [np.array(r) for p in feature["geometry"]["coordinates"] for r in p]
-            if feature["geometry"]["type"] == "MultiPolygon"
-            else [np.array(r) for r in feature["geometry"]["coordinates"]]
-        )
-        lo_lon, lo_lat, hi_lon, hi_lat = TAIHU_BOUNDS
-        assert lo_lon <= coords[:, 0].min() and coords[:, 0].max() <= hi_lon
-        assert lo_lat <= coords[:, 1].min() and coords[:, 1].max() <= hi_lat
 
     entries = ET.parse(out / "phi.pvd").getroot().findall("./Collection/DataSet")
     assert [float(e.get("timestep")) for e in entries] == [0, 86400, 172800]
@@ -117,8 +119,6 @@ def test_default_run_writes_consistent_outputs(default_run):
 
 
 def test_default_run_area_matches_the_polygons(default_run):
-    from app.export import ring_area
-
     _, out = default_run
     doc = json.loads((out / "fronts.geojson").read_text())
     feature = doc["features"][-1]
@@ -127,6 +127,47 @@ def test_default_run_area_matches_the_polygons(default_run):
     lat = np.radians(31.2)  # a rough lon/lat -> km^2 check of the area column
     km2 = sum(sum(ring_area(np.array(r)) for r in p) for p in parts) * (111.32**2) * np.cos(lat)
     assert km2 == pytest.approx(feature["properties"]["area_km2"], rel=0.05)
+
+
+ISLAND_SEED = """
+duration = "10 min"
+[lake]
+file = "square.geojson"
+[grid]
+cells = 80
+[[seeds]]   # east of the island, wide enough to surround it
+lon = 120.13
+lat = 31.1
+radius = "6.5 km"
+[output]
+frames = 2
+[render]
+size = "64x48"
+[terrain]
+show = false
+"""
+
+
+def test_a_patch_around_an_island_keeps_the_island_as_a_hole(tmp_path):
+    square_lake(tmp_path / "square.geojson", size=0.2, island=0.02, island_at=(0.0, 0.0))
+    (tmp_path / "s.toml").write_text(ISLAND_SEED)
+    out = tmp_path / "out"
+    assert main(["run", str(tmp_path / "s.toml"), "--out", str(out), "--quiet"]) == 0
+    doc = json.loads((out / "fronts.geojson").read_text())
+    ((outer, hole),) = assert_valid_fronts(doc, (120.0, 31.0, 120.2, 31.2))[:1]
+    assert doc["features"][0]["geometry"]["type"] == "Polygon"
+    cell = 0.2 / 80 * 1.5  # degrees, about 1.5 cells
+    np.testing.assert_allclose(hole.min(axis=0), (120.08, 31.08), atol=cell)  # the island
+    np.testing.assert_allclose(hole.max(axis=0), (120.12, 31.12), atol=cell)
+    np.testing.assert_allclose(outer.mean(axis=0), (120.13, 31.1), atol=0.003)
+    # area: the disc less the island (km^2), from the feature and from the polygons
+    km_per_deg = (111.32 * np.cos(np.radians(31.1)), 110.9)
+    island = 0.04 * km_per_deg[0] * 0.04 * km_per_deg[1]
+    expected = np.pi * 6.5**2 - island
+    props = doc["features"][0]["properties"]
+    assert props["area_km2"] == pytest.approx(expected, rel=0.03)
+    polygon_km2 = (ring_area(outer) + ring_area(hole)) * km_per_deg[0] * km_per_deg[1]
+    assert polygon_km2 == pytest.approx(expected, rel=0.03)
 
 
 def test_no_arguments_runs_the_default_into_bloomfront_out(tmp_path, monkeypatch, capsys):

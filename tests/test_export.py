@@ -20,6 +20,39 @@ def disc_phi(n=41, h=1.0, holes=False):
     return r - 10.0
 
 
+def assert_valid_fronts(doc: dict, bounds: tuple[float, float, float, float]) -> list:
+    """Check a fronts.geojson document as RFC 7946 asks; return its polygons.
+
+    Every feature has ``time_s``; every ring is closed with 4 or more points; exteriors are
+    anticlockwise and holes clockwise; every hole lies inside its exterior; every
+    coordinate is inside ``bounds`` (lon0, lat0, lon1, lat1).
+    """
+    from matplotlib.path import Path as MplPath
+
+    assert doc["type"] == "FeatureCollection"
+    polygons = []
+    for feature in doc["features"]:
+        assert feature["type"] == "Feature"
+        assert isinstance(feature["properties"]["time_s"], float)
+        geometry = feature["geometry"]
+        assert geometry["type"] in ("Polygon", "MultiPolygon")
+        parts = geometry["coordinates"]
+        parts = parts if geometry["type"] == "MultiPolygon" else [parts]
+        for part in parts:
+            rings = [np.array(r, dtype=float) for r in part]
+            for k, ring in enumerate(rings):
+                assert len(ring) >= 4 and np.array_equal(ring[0], ring[-1])
+                assert (export.ring_area(ring) > 0) == (k == 0)  # right-hand rule
+                lon0, lat0, lon1, lat1 = bounds
+                assert np.all((lon0 <= ring[:, 0]) & (ring[:, 0] <= lon1))
+                assert np.all((lat0 <= ring[:, 1]) & (ring[:, 1] <= lat1))
+            outer = MplPath(rings[0])
+            for hole in rings[1:]:
+                assert outer.contains_points(hole[:-1]).all(), "a hole outside its exterior"
+            polygons.append(rings)
+    return polygons
+
+
 def identity(x, y):
     return np.asarray(x), np.asarray(y)
 

@@ -106,6 +106,14 @@ def test_npz_time_varying_field(tmp_path):
     assert drift(500.0)[0][0, 0] == pytest.approx(1.0)
 
 
+def test_a_field_with_one_time_is_steady():
+    ux = np.full((1, 3, 4), 0.2)
+    drift = forcing.GriddedDrift(ux, -ux, np.array([0.0]))
+    a, b = drift.steady
+    assert a.shape == (3, 4) and a[0, 0] == 0.2 and b[0, 0] == -0.2
+    assert drift(1e4)[0][0, 0] == 0.2
+
+
 @pytest.mark.parametrize(
     ("name", "payload", "match"),
     [

@@ -79,6 +79,22 @@ def _replace(source: Path, target: Path) -> None:
         source.unlink()
 
 
+def _probe(target: Path) -> None:
+    """Raise OSError (naming ``target``) when ``target``'s folder cannot take a new file.
+
+    A folder that does not exist yet is probed where it would be made; nothing is left.
+    """
+    folder = target.absolute().parent
+    while not folder.exists():
+        folder = folder.parent
+    try:
+        handle, name = tempfile.mkstemp(prefix=".bloomfront-probe-", dir=folder)
+    except OSError as error:
+        raise OSError(error.errno, error.strerror, str(target)) from None
+    os.close(handle)
+    os.unlink(name)
+
+
 class Staging:
     """A hidden folder inside ``out_dir`` where a run writes, moved into place at the end.
 
@@ -106,8 +122,15 @@ class Staging:
         return path
 
     def elsewhere(self, target: str | Path) -> Path:
-        """Return where to write a file whose final place is ``target`` (anywhere)."""
+        """Return where to write a file whose final place is ``target`` (anywhere).
+
+        Raises
+        ------
+        OSError
+            At once, naming ``target``, when no file can be created in its folder.
+        """
         target = Path(target)
+        _probe(target)
         path = self.root / "_elsewhere" / f"{len(self._elsewhere)}{target.suffix}"
         path.parent.mkdir(parents=True, exist_ok=True)
         self._elsewhere[path] = target
@@ -116,9 +139,12 @@ class Staging:
     def commit(self) -> list[Path]:
         """Move everything written into place; return the final paths."""
         done = []
-        for source, target in self._elsewhere.items():
+        for source, target in self._elsewhere.items():  # first: the likeliest to fail
             if source.exists():
-                _replace(source, target)
+                try:
+                    _replace(source, target)
+                except OSError as error:
+                    raise OSError(error.errno, error.strerror, str(target)) from None
                 done.append(target)
         for source in sorted(self.root.iterdir()):
             if source.name == "_elsewhere":

@@ -205,9 +205,9 @@ def _run(args: argparse.Namespace) -> int:
     try:
         result = run_case(case, out, movie=movie, fps=scenario.output.fps, quiet=args.quiet)
     except OSError as error:
-        where = f" ({error.filename})" if error.filename else ""
+        where = error.filename if error.filename else out
         raise AppError(
-            f"cannot write the results into {str(out)!r}: {error.strerror or error}{where}; "
+            f"cannot write {str(where)!r}: {error.strerror or error}; "
             "choose a folder you can write to"
         ) from None
     print(_summary(result, out))

@@ -189,12 +189,12 @@ def run_case(
             export.write_geojson(staging.path("fronts.geojson"), features, name=case.name)
             export.write_pvd(staging.path("phi.pvd"), series)
             export.write_image(staging.path("phi_final.vti"), snapshot(case))
+            files = staging.commit()
         except BaseException:
             staging.abort()
             if created:
                 with contextlib.suppress(OSError):
                     out_dir.rmdir()
             raise
-    files = staging.commit()
     movie_path = None if movie is None else Path(movie)
     return RunResult(out_dir, times, np.array(areas), files, movie_path)

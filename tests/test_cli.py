@@ -114,8 +114,23 @@ def test_default_run_writes_consistent_outputs(default_run):
     assert list(reader.time_values) == [0, 86400, 172800]
     final = pv.read(out / "phi_final.vti")
     assert final.dimensions[2] == 1 and max(final.dimensions[:2]) == 120
-    assert "phi" in final.point_data and "solid" in final.point_data
+    # the final phi is the last state: its covered water cells make the last area
+    covered = (final["phi"] <= 0) & (final["solid"] == 0)
+    cell = final.spacing[0] * final.spacing[1]
+    assert covered.sum() * cell == pytest.approx(rows[-1]["area_m2"], rel=0.05)
+    reader.set_active_time_value(172800)
+    np.testing.assert_array_equal(reader.read()[0]["phi"], final["phi"])
     assert not [p for p in out.rglob(".*")]  # no temporary leftovers
+
+
+def test_same_input_same_files(default_run, tmp_path):
+    _, first = default_run
+    again = tmp_path / "again"
+    assert main(["run", "--out", str(again), *SMALL]) == 0
+    names = sorted(p.relative_to(first) for p in first.rglob("*") if p.is_file())
+    assert names == sorted(p.relative_to(again) for p in again.rglob("*") if p.is_file())
+    for name in names:
+        assert (first / name).read_bytes() == (again / name).read_bytes(), name
 
 
 def test_default_run_area_matches_the_polygons(default_run):
@@ -380,6 +395,19 @@ def test_unwritable_output_folder(tmp_path, capsys):
     line = assert_one_line_error(capsys, rc, "cannot write", "file.txt")
     assert "choose a folder you can write to" in line
     assert blocker.read_text() == "not a folder"
+
+
+def test_a_movie_that_cannot_be_written_fails_before_the_run(tmp_path, monkeypatch, capsys):
+    import app.run
+
+    blocker = tmp_path / "file.txt"
+    blocker.write_text("not a folder")
+    movie = blocker / "bloom.mp4"
+    monkeypatch.setattr(app.run.Staging, "commit", None)  # it must not get that far
+    rc = main(["run", "--out", str(tmp_path / "out"), "--movie", str(movie), *SMALL])
+    line = assert_one_line_error(capsys, rc, f"cannot write {str(movie)!r}", "Not a directory")
+    assert "choose a folder you can write to" in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file.txt"]
 
 
 def test_failure_midway_leaves_nothing(tmp_path, monkeypatch, capsys):

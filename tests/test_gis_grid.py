@@ -90,6 +90,18 @@ def test_projection_rejects_projected_values():
         Projection(120.0, 31.0, engine="gdal")
 
 
+def test_projection_rejects_non_numbers():
+    with pytest.raises(GISError, match=r"Projection centre: \('a', 31\) must be numbers"):
+        Projection("a", 31)
+    p = Projection(120.0, 31.0)
+    with pytest.raises(GISError, match=r"Projection\.forward: .* must be numbers"):
+        p.forward("east", 31.0)
+    with pytest.raises(GISError, match=r"Projection\.inverse: .* must be numbers"):
+        p.inverse(np.zeros(3), np.zeros(4))
+    with pytest.raises(GISError, match=r"Projection\.inverse: x/y contain NaN"):
+        p.inverse(np.nan, 0.0)
+
+
 # --- rasterize ------------------------------------------------------------------------
 
 
@@ -163,6 +175,24 @@ def test_rasterize_majority_rule_exact():
     assert (~solid2).sum() == 399
 
 
+@pytest.mark.parametrize(("island", "is_solid"), [(0.45, False), (0.55, True)])
+def test_rasterize_majority_rule_near_one_half(island, is_solid):
+    # an island over 45 % of a cell leaves it water (55 % water), over 55 % makes it land
+    p = Projection(120.0, 31.0)
+    lon, lat = p.inverse(
+        np.array([-1000.0, 1000, 1000, -1000]), np.array([-1000.0, -1000, 1000, 1000])
+    )
+    shore = np.column_stack([lon, lat])
+    _, spacing, origin = rasterize(Outline(((shore, ()),)), p, cells=26, margin=3)
+    cx, cy = origin[0] + 10 * spacing, origin[1] + 10 * spacing  # centre of cell [10, 10]
+    left, right = cx - 0.5 * spacing, cx + (island - 0.5) * spacing
+    hole = np.array([[left, cy - 50], [right, cy - 50], [right, cy + 50], [left, cy + 50]])
+    ring = np.column_stack(p.inverse(hole[:, 0], hole[:, 1]))
+    solid, _, _ = rasterize(Outline(((shore, (ring,)),)), p, cells=26, margin=3)
+    assert solid[10, 10] == is_solid
+    assert (~solid).sum() == 400 - is_solid
+
+
 def test_rasterize_islands_are_solid(osm_grid, osm):
     solid, spacing, origin, p = osm_grid
     # Xishan island centre
@@ -202,6 +232,10 @@ def test_rasterize_bad_arguments():
         rasterize(outline, cells=3)
     with pytest.raises(GISError, match=r"margin=-1"):
         rasterize(outline, cells=30, margin=-1)
+    with pytest.raises(GISError, match=r"spacing='fine' must be a positive number"):
+        rasterize(outline, spacing="fine")
+    with pytest.raises(GISError, match=r"spacing=1e-320 m is far too fine.*spacing=\d"):
+        rasterize(outline, spacing=1e-320)
 
 
 def test_rasterize_grid_too_big_for_memory(osm):

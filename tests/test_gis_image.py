@@ -116,6 +116,34 @@ def test_voxelize_mask_threshold_and_row_zero_south():
     assert not voxelize_image(water2, (1, 1))[0, 0]
 
 
+@pytest.mark.parametrize(
+    ("image_shape", "cells"),
+    [((7, 40), (12, 9)), ((40, 7), (9, 12)), ((5, 7), (12, 17)), ((60, 90), (7, 11))],
+    ids=["rows-coarser-cols-finer", "rows-finer-cols-coarser", "coarser", "finer"],
+)
+def test_voxelize_image_patch_mapping_per_axis(image_shape, cells):
+    # a random water mask and the paper's mapping written out cell by cell: along an
+    # axis where the image is coarser a cell takes pixel floor(I/R x); where finer, the
+    # pixels floor(I/R x) .. ceil(I/R (x+1)) - 1; V = 1 where the land share F >= 0.5
+    water = np.random.default_rng(3).random(image_shape) < 0.5
+    water[0, 0] = True
+    h, w = image_shape
+    ny, nx = cells
+
+    def patch(n_pix, n_cells, k):
+        lo = (n_pix * k) // n_cells
+        hi = lo if n_pix <= n_cells else -(-n_pix * (k + 1) // n_cells) - 1
+        return slice(lo, hi + 1)
+
+    expected = np.array(
+        [
+            [(~water[patch(h, ny, r), patch(w, nx, c)]).mean() >= 0.5 for c in range(nx)]
+            for r in range(ny)
+        ]
+    )[::-1]  # image row 0 is north, grid row 0 south
+    assert np.array_equal(voxelize_image(water, cells), expected)
+
+
 def test_voxelize_cells_longer_side():
     water = np.ones((30, 60), bool)
     water[:, :3] = False
@@ -183,6 +211,21 @@ def test_segment_seed_hint_on_a_crop_inside_the_lake():
     assert iou(water, ~island) > 0.98
 
 
+def test_grabcut_cleans_what_colour_alone_gets_wrong():
+    # colours so noisy that the best pixel-by-pixel rule (the nearer of the two true
+    # colours) mislabels many pixels; GrabCut's smoothness term recovers the lake
+    h, w = 240, 320
+    rows, cols = np.mgrid[0:h, 0:w]
+    truth = ((cols - 0.55 * w) / (0.38 * w)) ** 2 + ((rows - 0.45 * h) / (0.36 * h)) ** 2 < 1
+    water_rgb, land_rgb = np.array([40, 80, 160]), np.array([96, 140, 70])
+    noise = np.random.default_rng(0).normal(0, 35, (h, w, 3))
+    rgb = np.clip(np.where(truth[:, :, None], water_rgb, land_rgb) + noise, 0, 255)
+    rgb = rgb.astype(np.uint8)
+    nearer = np.linalg.norm(rgb - water_rgb, axis=2) < np.linalg.norm(rgb - land_rgb, axis=2)
+    assert iou(nearer, truth) < 0.93
+    assert iou(segment_water(rgb), truth) > 0.99
+
+
 def test_image_with_no_water():
     with pytest.raises(GISError, match=r"image: no water found: the image is a single colour"):
         segment_water(np.full((50, 60, 3), 255, np.uint8))
@@ -200,6 +243,33 @@ def test_bad_hint_and_cells(synthetic):
         voxelize_image(rgb, "many")
     with pytest.raises(GISError, match=r"not an image"):
         segment_water(np.zeros((4, 4, 7)))
+    with pytest.raises(GISError, match=r"image: no water found: the image is a single colour"):
+        segment_water(np.full((20, 20), np.nan))  # no RuntimeWarning on the way
+
+
+def test_image_grid_too_big_or_empty(gf_image):
+    water = np.zeros((40, 40), bool)
+    water[10:30, 10:30] = True
+    with pytest.raises(
+        GISError, match=r"voxelize_image: a grid of 1000000 x 1000000 .*fewer cells"
+    ):
+        voxelize_image(water, 10**6)
+    p = gis.Projection(120.2, 31.2)
+    png = r"taihu_bloom_ndvi_gf1_20210530\.png: "
+    with pytest.raises(GISError, match=png + r"a grid of 1000000 x 1000000 .*coarser spacing"):
+        voxelize_geoimage(gf_image, p, (10**6, 10**6), 0.01, (0.0, 0.0), water=water)
+    with pytest.raises(GISError, match=png + r"grid shape=\(0, 10\) must be \(ny, nx\)"):
+        voxelize_geoimage(gf_image, p, (0, 10), 100.0, (0.0, 0.0), water=water)
+    with pytest.raises(GISError, match=png + r"spacing=-1\.0 must be a positive number"):
+        voxelize_geoimage(gf_image, p, (10, 10), -1.0, (0.0, 0.0), water=water)
+
+
+def test_image_that_misses_the_grid(gf_image):
+    # the GF-1 image is over Taihu; a grid at (0, 0) does not overlap it
+    with pytest.raises(
+        GISError, match=r"\.png: the image \(749 x 921 pixels\) does not overlap the grid.*crs"
+    ):
+        voxelize_geoimage(gf_image, gis.Projection(0.0, 0.0), (10, 10), 100.0, (0.0, 0.0))
 
 
 # --- the real Gaofen-1 image -------------------------------------------------------------
@@ -222,7 +292,7 @@ def test_gf_water_against_published_mask(shared_data, gf_image, gf_water, gf_mas
         col, row = gf_image.pixel_of(np.asarray(x), np.asarray(y))
         rings.append(np.column_stack([col, row]))
     truth = fill_rows(rings, gf_image.shape).astype(bool)
-    assert iou(gf_water, truth) > 0.97
+    assert iou(gf_water, truth) > 0.98  # SOURCES.md: 0.987 for the non-white pixels
     nonwhite = gf_image.pixels.min(axis=2) < 240
     assert iou(gf_water, nonwhite) > 0.99  # bloom streaks are water, white is land
 
@@ -233,7 +303,7 @@ def test_gf_voxelize_on_the_mask_grid(gf_image, gf_water, gf_grid):
         gf_image, projection, solid.shape, spacing, origin, water=gf_water
     )
     assert image_solid.shape == solid.shape
-    assert iou(~image_solid, ~solid) > 0.97
+    assert iou(~image_solid, ~solid) > 0.98
 
 
 def test_gf_voxelize_without_georeference(shared_data, gf_water):
@@ -373,3 +443,49 @@ def test_geoimage_without_transform_pixel_of():
     img = GeoImage(np.zeros((2, 2), np.uint8))
     with pytest.raises(GISError, match=r"has no georeference"):
         img.pixel_of(np.zeros(1), np.zeros(1))
+
+
+def test_georeferenced_bloom_picture_known_answer(tmp_path):
+    # a viridis picture in UTM 51N (100 m pixels): a bloom disc of radius 4 km (index 0.9)
+    # on clear water (index 0.2), with a white land strip; the disc's area and centre
+    # on a 200 m grid of another projection are the known answer
+    import cv2
+    import matplotlib
+
+    n, px, x_ul, y_ul = 200, 100.0, 220_000.0, 3_470_000.0
+    rows, cols = np.mgrid[0:n, 0:n]
+    x, y = x_ul + px * cols, y_ul - px * rows
+    cx, cy, r = x_ul + 110 * px, y_ul - 90 * px, 4000.0
+    index = np.where(np.hypot(x - cx, y - cy) < r, 0.9, 0.2)
+    rgb = (matplotlib.colormaps["viridis"](index)[:, :, :3] * 255).round().astype(np.uint8)
+    rgb[:, :20] = 255  # land
+    cv2.imwrite(str(tmp_path / "bloom.png"), rgb[:, :, ::-1])
+    (tmp_path / "bloom.pgw").write_text(f"{px}\n0\n0\n{-px}\n{x_ul}\n{y_ul}\n")
+    lon, lat = pyproj.Transformer.from_crs(32651, 4326, always_xy=True).transform(cx, cy)
+    p = gis.Projection(lon, lat)
+    shape, spacing, origin = (100, 100), 200.0, (-9900.0, -9900.0)
+    bloom = read_bloom_map(tmp_path / "bloom.png", p, shape, spacing, origin, crs=32651)
+    assert bloom.sum() * spacing**2 == pytest.approx(np.pi * r**2, rel=0.03)
+    j, i = np.nonzero(bloom)
+    centre = (origin[0] + spacing * i.mean(), origin[1] + spacing * j.mean())
+    assert centre == pytest.approx((0.0, 0.0), abs=spacing / 2)  # north is up, not flipped
+    # a black/white RGB mask picture of the same disc: grey, so read as a mask
+    mask = np.repeat(np.where(index > 0.5, 255, 0).astype(np.uint8)[:, :, None], 3, axis=2)
+    cv2.imwrite(str(tmp_path / "mask.png"), mask)
+    (tmp_path / "mask.pgw").write_text((tmp_path / "bloom.pgw").read_text())
+    from_mask = read_bloom_map(tmp_path / "mask.png", p, shape, spacing, origin, crs=32651)
+    assert np.array_equal(from_mask, bloom)
+
+
+def test_bloom_map_errors(tmp_path):
+    p = gis.Projection(120.05, 31.05)
+    colourful = np.zeros((10, 10, 3), np.uint8)
+    colourful[:, :, 0] = 255  # pure red: no colour of viridis
+    with pytest.raises(GISError, match=r"no pixel has a colour of the colormap 'viridis'"):
+        read_bloom_map(colourful, p, (4, 4), 100.0, (0.0, 0.0))
+    with pytest.raises(GISError, match=r"threshold='high' must be a number"):
+        read_bloom_map(np.zeros((10, 10)), p, (4, 4), 100.0, (0.0, 0.0), threshold="high")
+    with pytest.raises(GISError, match=r"read_bloom_map: a grid of 1000000 x 1000000"):
+        read_bloom_map(np.zeros((10, 10)), p, (10**6, 10**6), 1.0, (0.0, 0.0))
+    with pytest.raises(GISError, match=r"colormap='nope' is not a matplotlib colormap"):
+        read_bloom_map(colourful, p, (4, 4), 100.0, (0.0, 0.0), colormap="nope")

@@ -288,3 +288,34 @@ def test_public_names():
     ):
         assert name in gis.__all__
     assert issubclass(GISError, ValueError)
+
+
+@pytest.mark.parametrize(
+    ("doc", "message"),
+    [
+        ({"type": "MultiPolygon", "coordinates": 5}, "malformed polygon coordinates"),
+        ({"type": "Polygon", "coordinates": [[["a", "b"], [1, 2], [3, 4]]]}, "malformed"),
+        ({"type": "FeatureCollection", "features": 5}, "the geometry has no area"),
+        ({"type": "Feature", "geometry": None, "properties": None}, "the geometry has no area"),
+        (
+            {
+                "type": "Polygon",
+                "crs": {"type": "name", "properties": 5},
+                "coordinates": [[[204000, 3424000], [259000, 3424000], [259000, 3493000]]],
+            },
+            "is not lon/lat",
+        ),
+    ],
+    ids=["multipolygon-number", "strings", "features-number", "null-geometry", "crs-props"],
+)
+def test_malformed_geojson_members(tmp_path, doc, message):
+    with pytest.raises(GISError, match=rf"lake\.geojson: .*{message}"):
+        read_outline(write(tmp_path, doc))
+
+
+def test_polygon_with_a_degenerate_exterior_is_left_out(tmp_path):
+    # the exterior is too short to be a ring: its hole must not become a lake
+    doc = {"type": "MultiPolygon", "coordinates": [[[[0, 0], [1, 1]], HOLE], [SQUARE]]}
+    outline = read_outline(write(tmp_path, doc))
+    assert len(outline.polygons) == 1 and not outline.holes
+    assert outline.bounds == pytest.approx((120.0, 31.0, 120.1, 31.1))

@@ -64,10 +64,18 @@ def test_read_esri_ascii_dem(shared_data):
     assert (dem.x0, dem.y0) == pytest.approx((119.8, 30.8))
     assert np.isfinite(dem.values).sum() == 19_262
     assert np.nanmax(dem.values) == 463
-    # row 0 is south: the sample at a node is the node's value
-    j, i = 100, 50
-    v = dem.sample(np.array([119.8 + i / 180]), np.array([30.8 + j / 180]))
-    assert v[0] == pytest.approx(dem.values[j, i]) or np.isnan(dem.values[j, i])
+    # against the file read as SOURCES.md says (row 1 north, lat 31.7): the node at file
+    # row r, column c lies at lon 119.8 + c / 180, lat 31.7 - r / 180
+    raw = np.loadtxt(shared_data / "taihu_dem_aster_20s.asc", skiprows=6)
+    assert np.array_equal(np.isnan(dem.values[::-1]), raw == -9999)
+    r, c = np.unravel_index(np.argmax(raw), raw.shape)
+    peak = dem.sample(np.array([119.8 + c / 180]), np.array([31.7 - r / 180]))
+    assert peak[0] == pytest.approx(463.0)
+    # between nodes: bilinear over the nodes that have data
+    lon, lat = 119.8 + (c + 0.5) / 180, 31.7 - r / 180
+    assert dem.sample(np.array([lon]), np.array([lat]))[0] == pytest.approx(
+        np.nanmean(np.where(raw[r, c : c + 2] == -9999, np.nan, raw[r, c : c + 2]))
+    )
 
 
 def test_terrain_from_real_dem(osm_grid, shared_data):
@@ -91,6 +99,34 @@ def test_terrain_from_real_dem(osm_grid, shared_data):
     x, y = projection.forward(120.27, 31.11)  # Xishan
     i, j = round((x - origin[0]) / spacing), round((y - origin[1]) / spacing)
     assert solid[j, i] and h[j - 3 : j + 4, i - 3 : i + 4].max() > 50
+
+
+def test_terrain_heights_above_the_lake_level(tmp_path):
+    # a tilted plane z = 5 + 200 (lon - 120) + 300 (lat - 31) as an ESRI ASCII grid (row 1
+    # north): bilinear sampling is exact on it, so each land point's height is the plane
+    # at its lon/lat minus the lake level, and the water is at z = 0
+    n = 61
+    lon = 120.0 + np.arange(n) * 0.01
+    lat = 31.0 + np.arange(n) * 0.01
+    plane = 5 + 200 * (lon[None, :] - 120) + 300 * (lat[::-1, None] - 31)
+    path = tmp_path / "plane.asc"
+    header = f"ncols {n}\nnrows {n}\nxllcenter 120\nyllcenter 31\ncellsize 0.01\n"
+    path.write_text(header + "\n".join(" ".join(f"{v:.6f}" for v in row) for row in plane))
+    sq = np.array([[120.2, 31.2], [120.4, 31.2], [120.4, 31.4], [120.2, 31.4]])
+    p = Projection(120.3, 31.3)
+    solid, spacing, origin = rasterize(Outline(((sq, ()),)), p, cells=40, margin=6)
+    grid = terrain(solid, spacing, origin, p, dem=path, exaggeration=2.0, lake_level=60.0)
+    ny, nx = solid.shape
+    h = grid["elevation"].reshape(ny, nx)
+    x, y = grid.points[:, 0].reshape(ny, nx), grid.points[:, 1].reshape(ny, nx)
+    glon, glat = p.inverse(x, y)
+    truth = 5 + 200 * (glon - 120) + 300 * (glat - 31) - 60.0
+    land = solid & (truth > MIN_LAND_HEIGHT)
+    assert land.sum() > 100
+    assert h[land] == pytest.approx(truth[land], abs=1e-6)
+    assert np.all(h[solid & (truth <= MIN_LAND_HEIGHT)] == MIN_LAND_HEIGHT)
+    assert np.all(h[~solid] == 0)
+    assert grid.points[:, 2] == pytest.approx(2.0 * h.ravel())
 
 
 def test_hgt_tile(tmp_path):
@@ -142,3 +178,25 @@ def test_dem_errors(tmp_path, square_grid):
         terrain(solid, spacing, origin, exaggeration=0)
     with pytest.raises(GISError, match=r"solid must be a bool"):
         terrain(solid.astype(float), spacing, origin)
+    (tmp_path / "flat.asc").write_text(
+        "ncols 3\nnrows 2\nxllcenter 0\nyllcenter 0\ncellsize 0\n1 2 3\n4 5 6\n"
+    )
+    with pytest.raises(GISError, match=r"flat\.asc: the header's .*cellsize 0 do not make a grid"):
+        read_dem(tmp_path / "flat.asc")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"spacing": "fine"}, r"terrain: spacing='fine' must be a positive number"),
+        ({"exaggeration": "tall"}, r"terrain: exaggeration='tall' must be a finite number"),
+        ({"height": -5.0}, r"terrain: height=-5\.0 must be a finite number at least 0"),
+        ({"lake_level": float("nan"), "dem": "x"}, r"terrain: lake_level=nan must be"),
+        ({"dem": 5}, r"terrain: dem=5 is not a DEM"),
+    ],
+)
+def test_terrain_bad_arguments(square_grid, kwargs, message):
+    solid, spacing, origin, projection = square_grid
+    args = {"spacing": spacing, "projection": projection, **kwargs}
+    with pytest.raises(GISError, match=message):
+        terrain(solid, origin=origin, **args)

@@ -157,11 +157,12 @@ def from_table(
         raise ScenarioError(f"{where}: [{section}] must be a table, not {table!r}")
     fields = {f.name: f for f in dataclasses.fields(cls) if f.init and not f.name.startswith("_")}
     kwargs = {}
-    for key, value in table.items():
+    for key in table:
         if key not in fields:
             raise unknown_key(key, list(fields), f"{where} [{section}]")
-        kwargs[key] = _read(value, fields[key], f"{section}.{key}", base)
     try:
+        for key, value in table.items():
+            kwargs[key] = _read(value, fields[key], f"{section}.{key}", base)
         return cls(**kwargs)
     except ScenarioError as error:
         raise ScenarioError(f"{where}: {error}") from None

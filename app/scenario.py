@@ -12,7 +12,7 @@ import dataclasses
 import re
 import tomllib
 from dataclasses import dataclass
-from datetime import datetime, timedelta, timezone
+from datetime import date, datetime, time, timedelta, timezone
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -618,13 +618,16 @@ _TOP = ["name", "start", "duration", "seeds", *_SECTIONS]
 def _start(value: Any, where: str) -> datetime:
     if isinstance(value, datetime):
         return value
+    if isinstance(value, date):  # a TOML date: midnight
+        return datetime.combine(value, time())
     if isinstance(value, str):
         try:
             return datetime.fromisoformat(value)
         except ValueError:
             pass
+    shown = repr(value) if isinstance(value, str) else value
     raise ScenarioError(
-        f"{where}: start = {value!r} is not a date and time; write 2021-05-30T08:00:00+08:00"
+        f"{where}: start = {shown} is not a date and time; write 2021-05-30T08:00:00+08:00"
     )
 
 

@@ -347,13 +347,11 @@ def build_case(scenario: Scenario) -> Case:
     phi0 = initial_phi(scenario, domain, projection)
     drift = make_drift(scenario, domain, projection, start)
     settings = {**scenario.solver.kwargs(), **_max_dt(scenario, drift)}
-    simulation = solver.Simulation(
-        domain,
-        phi0,
-        growth=make_growth(scenario, domain, projection),
-        drift=drift,
-        **settings,
-    )
+    growth = make_growth(scenario, domain, projection)
+    try:
+        simulation = solver.Simulation(domain, phi0, growth=growth, drift=drift, **settings)
+    except solver.SolverError as error:  # a [solver] setting the solver refuses
+        raise ScenarioError(f"{scenario.source}: {error}") from None
     return Case(
         name=scenario.name or lake_name,
         simulation=simulation,

@@ -60,6 +60,10 @@ def test_default_scenario_matches_example():
     assert (EXAMPLES / "taihu.toml").read_text() == DEFAULT_TOML
 
 
+def test_a_start_date_is_midnight():
+    assert scenario("start = 2021-05-30\n").start == datetime(2021, 5, 30)
+
+
 def test_units_are_converted():
     s = scenario('[growth]\nspeed = "-0.5 m/h"\n[drift]\nspeed = "1.8 km/h"\ntowards = 90\n')
     assert s.growth.speed == pytest.approx(-0.5 / 3600)
@@ -115,6 +119,8 @@ def test_relative_paths_resolve_against_the_scenario_folder(tmp_path):
         ("[render]\nbloom_color = 'green'\n", r"render\.bloom_color = 'green' is not a colour"),
         ("[output]\nmovie = 'out.avi'\n", r"must end in \.mp4 or \.gif"),
         ("start = 'yesterday'\n", r"start = 'yesterday' is not a date and time"),
+        ("start = 08:00:00\n", r"start = 08:00:00 is not a date and time"),
+        ("[output]\ntimes = 5\n", r"^test\.toml: output\.times = 5 is not a list"),
         ("grid = 5\n", r"\[grid\] must be a table"),
     ],
 )

@@ -45,6 +45,11 @@ def test_lake_grid_and_case(grid):
     assert case.output_times[0] == 0 and case.output_times[-1] == 6 * 3600
 
 
+def test_a_solver_setting_the_solver_refuses_names_the_file():
+    with pytest.raises(ScenarioError, match=r"^t\.toml: .*cfl"):
+        build_case(scenario("[solver]\ncfl = 50\n"))
+
+
 def test_automatic_seed_is_on_open_water(grid):
     domain, projection, _ = grid
     x, y, r = auto_seed(domain)

@@ -63,12 +63,31 @@ def area_csv(times: Sequence[float], areas: Sequence[float], lake_area_m2: float
 
 
 def write_area_csv(path: str | Path, times, areas, lake_area_m2: float) -> None:
-    """Write area.csv (see :func:`area_csv`) through a temporary name."""
+    """Write area.csv through a temporary name.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file.
+    times, areas, lake_area_m2
+        As for :func:`area_csv`.
+    """
     write_text(path, area_csv(times, areas, lake_area_m2))
 
 
 def ring_area(ring: np.ndarray) -> float:
-    """Return the signed (shoelace) area of a closed ring; positive when anticlockwise."""
+    """Return the signed (shoelace) area of a closed ring.
+
+    Parameters
+    ----------
+    ring : numpy.ndarray
+        (n, 2) points, the first repeated as the last.
+
+    Returns
+    -------
+    float
+        Positive when the ring runs anticlockwise, negative when clockwise.
+    """
     x, y = ring[:, 0], ring[:, 1]
     return 0.5 * float(np.sum(x[:-1] * y[1:] - x[1:] * y[:-1]))
 
@@ -205,13 +224,32 @@ def write_geojson(path: str | Path, features: list[dict], **members) -> None:
 
 
 def write_image(path: str | Path, grid: pv.ImageData) -> None:
-    """Write a pyvista.ImageData as VTK XML (.vti) through a temporary name."""
+    """Write a pyvista.ImageData as VTK XML through a temporary name.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file (``.vti``).
+    grid : pyvista.ImageData
+        What to write, with its point and field data.
+    """
     with atomic_path(path) as tmp:
         grid.save(tmp)
 
 
 def pvd_text(entries: Sequence[tuple[float, str]]) -> str:
-    """Return a ParaView collection (.pvd) listing ``(time_s, relative_file)`` entries."""
+    """Return the text of a ParaView collection (.pvd).
+
+    Parameters
+    ----------
+    entries : sequence of (float, str)
+        ``(time_s, file)`` pairs, the file relative to the .pvd.
+
+    Returns
+    -------
+    str
+        The XML, one ``DataSet`` per entry with its ``timestep``.
+    """
     lines = [
         '<?xml version="1.0"?>',
         '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
@@ -224,5 +262,13 @@ def pvd_text(entries: Sequence[tuple[float, str]]) -> str:
 
 
 def write_pvd(path: str | Path, entries: Sequence[tuple[float, str]]) -> None:
-    """Write a .pvd series (see :func:`pvd_text`) through a temporary name."""
+    """Write a .pvd series through a temporary name.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file (``.pvd``).
+    entries : sequence of (float, str)
+        As for :func:`pvd_text`.
+    """
     write_text(path, pvd_text(entries))

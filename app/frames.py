@@ -147,7 +147,7 @@ class FrameWriter:
         self.paths: list[Path] = []
 
     def frame_path(self, index: int) -> Path:
-        """Return the PNG path of frame ``index``."""
+        """Return the PNG path of frame ``index`` (``frame_0007.png``)."""
         return self.frames_dir / f"frame_{int(index):04d}.png"
 
     def write(self, index: int) -> np.ndarray:

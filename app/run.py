@@ -64,7 +64,18 @@ class RunResult:
 
 
 def snapshot(case: Case) -> pv.ImageData:
-    """Return a copy of the case's grid at the current time (point data phi and solid)."""
+    """Return a copy of the case's grid at the current time.
+
+    Parameters
+    ----------
+    case : Case
+        The case; its simulation's ``phi`` and ``time`` are copied.
+
+    Returns
+    -------
+    pyvista.ImageData
+        Point data ``phi`` (float32) and ``solid`` (uint8), field data ``time_s``.
+    """
     grid = pv.ImageData(
         dimensions=case.domain.grid.dimensions,
         spacing=case.domain.grid.spacing,

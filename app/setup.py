@@ -112,7 +112,20 @@ def _image_grid(scenario: Scenario) -> tuple[solver.Domain, gis.Projection, str]
 
 
 def grid_lonlat(domain: solver.Domain, projection: gis.Projection):
-    """Return the lon and lat (ny, nx) of every grid point."""
+    """Return the lon and lat of every grid point.
+
+    Parameters
+    ----------
+    domain : solver.Domain
+        The grid.
+    projection : gis.Projection
+        The grid's metres to lon/lat.
+
+    Returns
+    -------
+    lon, lat : numpy.ndarray
+        Degrees, each (ny, nx).
+    """
     x, y = domain.coordinates()
     xx, yy = np.meshgrid(x, y)
     return projection.inverse(xx, yy)
@@ -185,9 +198,18 @@ def initial_phi(
 
 
 def auto_seed(domain: solver.Domain) -> tuple[float, float, float]:
-    """Return one patch (x, y, radius) where the water is farthest from any shore.
+    """Return one patch where the water is farthest from any shore.
 
-    The radius is a fifth of that distance, at least two cells.
+    Parameters
+    ----------
+    domain : solver.Domain
+        The grid, with at least one water cell.
+
+    Returns
+    -------
+    tuple of float
+        (x, y, radius) in metres; the radius is a fifth of the distance to the shore, at
+        least two cells.
     """
     distance = ndimage.distance_transform_edt(~domain.solid, sampling=domain.spacing[::-1])
     j, i = np.unravel_index(int(np.argmax(distance)), distance.shape)
@@ -226,7 +248,27 @@ def _map_phi(scenario: Scenario, domain: solver.Domain, projection: gis.Projecti
 def make_growth(
     scenario: Scenario, domain: solver.Domain, projection: gis.Projection
 ) -> float | np.ndarray:
-    """Return the normal speed in m/s: the scenario's value, or its raster on the grid."""
+    """Return the normal speed of the patch edge: the scenario's value, or its raster.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``growth`` section.
+    domain : solver.Domain
+        The grid the raster is sampled on.
+    projection : gis.Projection
+        The grid's metres to lon/lat.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        m/s, negative for die-off; an array (ny, nx) for a raster (0 where it has no data).
+
+    Raises
+    ------
+    ScenarioError
+        When the raster is missing or does not hold one array ``value``.
+    """
     spec = scenario.growth
     if spec.raster is None:
         return spec.speed
@@ -239,7 +281,18 @@ def make_growth(
 
 
 def start_time(scenario: Scenario) -> datetime:
-    """Return the simulated clock at t = 0: the scenario's, the station's first, or a default."""
+    """Return the simulated clock at t = 0.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``start``, else its wind station's first sample time.
+
+    Returns
+    -------
+    datetime
+        The scenario's start, the station's first time, or :data:`DEFAULT_START`.
+    """
     if scenario.start is not None:
         return scenario.start
     if scenario.drift.station is not None:
@@ -293,7 +346,28 @@ def make_drift(
 
 
 def make_terrain(scenario: Scenario, domain: solver.Domain, projection: gis.Projection):
-    """Return the land surface around the lake (heights not exaggerated), or None."""
+    """Return the land surface around the lake.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``terrain`` section (a DEM, or the synthetic relief's height).
+    domain : solver.Domain
+        The grid and its land mask.
+    projection : gis.Projection
+        The grid's metres to lon/lat (for a DEM).
+
+    Returns
+    -------
+    pyvista.DataSet or None
+        Heights in metres, not exaggerated, water level at z = 0; None when
+        ``terrain.show`` is false.
+
+    Raises
+    ------
+    ScenarioError
+        When the DEM file is missing.
+    """
     spec = scenario.terrain
     if not spec.show:
         return None

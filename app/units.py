@@ -195,7 +195,18 @@ def format_duration(seconds: float) -> str:
 
 
 def format_length(metres: float) -> str:
-    """Write a length in metres the way people read it ("350 m", "2.4 km")."""
+    """Write a length the way people read it.
+
+    Parameters
+    ----------
+    metres : float
+        The length.
+
+    Returns
+    -------
+    str
+        For example ``"350 m"``, ``"2.4 km"``.
+    """
     if abs(metres) < 1000:
         return f"{metres:.0f} m"
     return f"{metres / 1000:.3g} km"

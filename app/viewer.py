@@ -110,7 +110,18 @@ class Player:
         return self.times[: self.computed], np.array(self._area)
 
     def go(self, index: int) -> bool:
-        """Show output time ``index`` (clamped), computing up to it; return whether it changed."""
+        """Show an output time, computing up to it.
+
+        Parameters
+        ----------
+        index : int
+            Index into :attr:`times`, clamped to the first and the last.
+
+        Returns
+        -------
+        bool
+            Whether the shown state changed.
+        """
         index = int(np.clip(index, 0, self.last))
         self._compute(index)
         changed = index != self.index
@@ -118,11 +129,33 @@ class Player:
         return changed
 
     def step(self, delta: int) -> bool:
-        """Move ``delta`` output times forward (negative: back); return whether it moved."""
+        """Move through the output times.
+
+        Parameters
+        ----------
+        delta : int
+            How many output times forward (negative: back).
+
+        Returns
+        -------
+        bool
+            Whether it moved.
+        """
         return self.go(self.index + delta)
 
     def seek(self, time: float) -> bool:
-        """Show the output time nearest ``time`` seconds; return whether it changed."""
+        """Show the output time nearest a time.
+
+        Parameters
+        ----------
+        time : float
+            Seconds since the start.
+
+        Returns
+        -------
+        bool
+            Whether the shown state changed.
+        """
         return self.go(int(np.argmin(np.abs(self.times - float(time)))))
 
     def toggle(self) -> None:
@@ -147,9 +180,18 @@ class Player:
         return moved
 
     def press(self, key: str) -> bool:
-        """Apply the state part of a key press (see :data:`KEYS`); return whether it changed.
+        """Apply the state part of a key press.
 
-        Camera and screenshot keys leave the state alone and return False.
+        Parameters
+        ----------
+        key : str
+            A VTK key symbol of :data:`KEYS`; camera and screenshot keys leave the state
+            alone.
+
+        Returns
+        -------
+        bool
+            Whether the shown state changed (or playing started).
         """
         if key == "space":
             before = self.index
@@ -269,7 +311,13 @@ class Viewer:
         self.plotter.render()
 
     def press(self, key: str) -> None:
-        """Do what ``key`` does (see :data:`KEYS`), as a key press in the window would."""
+        """Do what a key does, as a key press in the window would.
+
+        Parameters
+        ----------
+        key : str
+            A VTK key symbol of :data:`KEYS`.
+        """
         if key == "t" or key == "o":
             self.scene.set_camera("top" if key == "t" else "oblique")
             self.plotter.render()

@@ -85,7 +85,7 @@ class DEM:
 
 def _read_ascii(path: Path) -> DEM:
     header: dict[str, float] = {}
-    with path.open() as f:
+    with path.open(encoding="ascii", errors="replace") as f:
         for _ in range(6):
             pos = f.tell()
             line = f.readline()

@@ -102,12 +102,16 @@ class GeoImage:
 
 def _read_world_file(path: Path) -> tuple[float, float, float, float, float, float]:
     try:
-        values = [float(v) for v in path.read_text().split()]
+        values = [float(v) for v in path.read_text(errors="replace").split()]
     except ValueError:
         values = []
-    if len(values) != 6 or values[0] * values[3] - values[1] * values[2] == 0:
+    if (
+        len(values) != 6
+        or not np.all(np.isfinite(values))
+        or values[0] * values[3] - values[1] * values[2] == 0
+    ):
         raise GISError(
-            f"{path}: not a world file (needs six numbers A D B E C F, one a line, with "
+            f"{path}: not a world file (needs six finite numbers A D B E C F, one a line, with "
             "A E - B D != 0); fix it or leave it out"
         )
     return tuple(values)  # type: ignore[return-value]
@@ -409,6 +413,9 @@ def segment_water(
         When the image has no water (a single colour, or GrabCut finds none), or the
         hint is not understood.
     """
+    for name, value, least in (("iterations", iterations, 1), ("max_pixels", max_pixels, 4)):
+        if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < least:
+            raise GISError(f"segment_water: {name}={value!r} must be a whole number >= {least}")
     pixels, valid, where = _as_pixels(image)
     if pixels.dtype == bool and pixels.ndim == 2:
         water = pixels.copy()
@@ -435,7 +442,7 @@ def segment_water(
             water = fg
         else:
             try:
-                cv2.grabCut(rgb, mask, None, bgd, fgd, int(iterations), cv2.GC_INIT_WITH_MASK)
+                cv2.grabCut(rgb, mask, None, bgd, fgd, iterations, cv2.GC_INIT_WITH_MASK)
             except cv2.error as exc:  # pragma: no cover - OpenCV refusing a mask
                 raise GISError(f"{where}: GrabCut failed ({exc}); try another hint") from None
             water = (mask == cv2.GC_FGD) | (mask == cv2.GC_PR_FGD)

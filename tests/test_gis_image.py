@@ -237,6 +237,10 @@ def test_bad_hint_and_cells(synthetic):
     rgb, _ = synthetic
     with pytest.raises(GISError, match=r"hint of shape \(3,\) not understood"):
         segment_water(rgb, hint=(1, 2, 3))
+    with pytest.raises(GISError, match=r"segment_water: iterations='3' must be a whole number"):
+        segment_water(rgb, iterations="3")
+    with pytest.raises(GISError, match=r"segment_water: max_pixels=0 must be a whole number"):
+        segment_water(rgb, max_pixels=0)
     with pytest.raises(GISError, match=r"hint seed points must be"):
         segment_water(rgb, hint=np.array([[1000.0, 5.0]]))
     with pytest.raises(GISError, match=r"cells='many' must be an integer"):
@@ -352,7 +356,11 @@ def test_image_errors(tmp_path, shared_data):
     import shutil
 
     shutil.copy(shared_data / GF, tmp_path / "x.png")
-    (tmp_path / "x.pgw").write_text("1\n2\n")
+    for text in ("1\n2\n", "1\n0\n0\n-1\nnan\n0\n"):
+        (tmp_path / "x.pgw").write_text(text)
+        with pytest.raises(GISError, match=r"x\.pgw: not a world file"):
+            read_image(tmp_path / "x.png")
+    (tmp_path / "x.pgw").write_bytes(b"\xff\xfe\x00\x81")
     with pytest.raises(GISError, match=r"x\.pgw: not a world file"):
         read_image(tmp_path / "x.png")
     img = read_image(tmp_path / "x.png", world_file=False)

@@ -157,6 +157,9 @@ def test_dem_errors(tmp_path, square_grid):
     (tmp_path / "bad.asc").write_text("hello world\n1 2 3\n")
     with pytest.raises(GISError, match=r"bad\.asc: not an ESRI ASCII grid"):
         read_dem(tmp_path / "bad.asc")
+    (tmp_path / "bad.asc").write_bytes(b"\xff\xfe\x00\x81 binary")
+    with pytest.raises(GISError, match=r"bad\.asc: not an ESRI ASCII grid"):
+        read_dem(tmp_path / "bad.asc")
     (tmp_path / "short.asc").write_text(
         "ncols 3\nnrows 2\nxllcenter 0\nyllcenter 0\ncellsize 1\nNODATA_value -9999\n1 2 3\n"
     )

@@ -320,6 +320,33 @@ def test_image_option_with_a_world_file(tmp_path, capsys):
     assert iio.immeta(tmp_path / "m.gif", index=0)["duration"] == 500  # --fps 2
 
 
+def test_image_option_with_a_projected_world_file_and_crs(tmp_path, capsys):
+    import pyproj
+
+    yy, xx = np.mgrid[0:60, 0:60]
+    picture = np.full((60, 60, 3), 250, np.uint8)
+    picture[np.hypot(xx - 30, yy - 30) < 22] = (25, 55, 130)
+    iio.imwrite(tmp_path / "lake.png", picture)
+    to_utm = pyproj.Transformer.from_crs(4326, 32651, always_xy=True)
+    east, north = to_utm.transform(120.0, 31.06)  # the picture's top-left corner
+    (tmp_path / "lake.pgw").write_text(f"100\n0\n0\n-100\n{east + 50}\n{north - 50}\n")
+    out = tmp_path / "out"
+    args = ["run", "--image", str(tmp_path / "lake.png"), "--crs", "EPSG:32651"]
+    args += ["--out", str(out), "--cells", "40", "--frames", "2", "--duration", "1 h"]
+    assert main([*args, "--size", "64x48", "--quiet"]) == 0, capsys.readouterr().err
+    ring = np.array(
+        json.loads((out / "fronts.geojson").read_text())["features"][0]["geometry"]["coordinates"][
+            0
+        ]
+    )
+    # the picture covers 6 km x 6 km from (120.0 E, 31.06 N) towards the south-east
+    lon1, lat1 = pyproj.Transformer.from_crs(32651, 4326, always_xy=True).transform(
+        east + 6000, north - 6000
+    )
+    assert np.all((120.0 < ring[:, 0]) & (ring[:, 0] < lon1))
+    assert np.all((lat1 < ring[:, 1]) & (ring[:, 1] < 31.06))
+
+
 def test_view_hands_the_case_to_the_viewer(monkeypatch, tmp_path):
     import app.viewer
 

@@ -192,9 +192,10 @@ def _summary(result, out: Path) -> str:
 def _run(args: argparse.Namespace) -> int:
     from app.run import run_case
     from app.setup import build_case
+    from app.viewer import no_display_reason
 
-    if sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
-        # no X server: render with OSMesa rather than try X first (and warn)
+    if sys.platform.startswith("linux") and no_display_reason() is not None:
+        # no X server to talk to: render with OSMesa rather than try X first (and warn)
         os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkOSOpenGLRenderWindow")
     scenario = scenario_from_args(args)
     out = args.out if args.out is not None else DEFAULT_OUT

@@ -33,7 +33,7 @@ from app.scene import Scene
 if TYPE_CHECKING:
     from app.case import Case
 
-__all__ = ["KEYS", "Player", "Viewer", "check_display", "view"]
+__all__ = ["KEYS", "Player", "Viewer", "check_display", "no_display_reason", "view"]
 
 #: Key (VTK key symbol) -> what it does, as shown in the window's help line.
 KEYS = {
@@ -395,25 +395,38 @@ def _x_display_opens(name: str) -> bool | None:
     return True
 
 
-def check_display() -> None:
-    """Raise :class:`~app.errors.DisplayError` when no window can be opened.
+def no_display_reason() -> str | None:
+    """Say why no window can be opened here, or return None when one can.
 
     On Linux and the BSDs a window needs an X display: the ``DISPLAY`` variable must be
     set and its X server must accept a connection.
 
+    Returns
+    -------
+    str or None
+        What is missing, or None.
+    """
+    if not sys.platform.startswith(("linux", "freebsd", "openbsd", "netbsd")):
+        return None
+    display = os.environ.get("DISPLAY")
+    if not display:
+        return "DISPLAY is not set (no X server, e.g. over ssh without -X)"
+    if _x_display_opens(display) is False:
+        return f"cannot connect to the X server of DISPLAY={display}"
+    return None
+
+
+def check_display() -> None:
+    """Raise :class:`~app.errors.DisplayError` when no window can be opened.
+
     Raises
     ------
     DisplayError
-        Naming what is missing and suggesting ``bloomfront run``.
+        Naming what is missing (see :func:`no_display_reason`) and suggesting
+        ``bloomfront run``.
     """
-    if not sys.platform.startswith(("linux", "freebsd", "openbsd", "netbsd")):
-        return
-    display = os.environ.get("DISPLAY")
-    if not display:
-        reason = "DISPLAY is not set (no X server, e.g. over ssh without -X)"
-    elif _x_display_opens(display) is False:
-        reason = f"cannot connect to the X server of DISPLAY={display}"
-    else:
+    reason = no_display_reason()
+    if reason is None:
         return
     raise DisplayError(
         f"no display for the viewer: {reason}; use `bloomfront run` to write frames and a "

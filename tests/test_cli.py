@@ -347,6 +347,31 @@ def test_image_option_with_a_projected_world_file_and_crs(tmp_path, capsys):
     assert np.all((lat1 < ring[:, 1]) & (ring[:, 1] < 31.06))
 
 
+def test_the_console_script_renders_off_screen_without_an_x_server(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    script = Path(sys.executable).with_name("bloomfront")
+    command = [str(script)] if script.exists() else [sys.executable, "-m", "app.cli"]
+    env = {k: v for k, v in os.environ.items() if k != "VTK_DEFAULT_OPENGL_WINDOW"}
+    env["DISPLAY"] = ":4093"  # set, but no X server answers there
+    lake = square_lake(tmp_path / "square.geojson")
+    args = ["run", "--lake", str(lake), "--cells", "32", "--frames", "2", "--size", "64x48"]
+    done = subprocess.run(
+        [*command, *args, "--duration", "1 h", "--out", "out", "--quiet"],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == ""  # no VTK warning about the X server
+    assert done.stdout.startswith("bloomfront: wrote 2 frames")
+    assert iio.imread(tmp_path / "out" / "frames" / "frame_0001.png").shape == (48, 64, 3)
+
+
 def test_view_hands_the_case_to_the_viewer(monkeypatch, tmp_path):
     import app.viewer
 

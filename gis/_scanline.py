@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["Crossings", "fill_rows"]
+__all__ = ["Crossings"]
 
 
 class Crossings:
@@ -77,21 +77,3 @@ class Crossings:
             np.add.at(diff, (rows[0::2], start), 1)
             np.add.at(diff, (rows[1::2], stop), -1)
         return (np.cumsum(diff[:, :-1], axis=1) > 0).astype(np.uint8)
-
-
-def fill_rows(rings: list[np.ndarray], shape: tuple[int, int]) -> np.ndarray:
-    """Fill rings (even-odd) on a raster of ``shape`` (rows, columns).
-
-    Parameters
-    ----------
-    rings : list of numpy.ndarray
-        Rings (n, 2) in pixel units (u = column, v = row).
-    shape : tuple of int
-        ``(n_rows, n_cols)``.
-
-    Returns
-    -------
-    numpy.ndarray
-        uint8 array of ``shape``.
-    """
-    return Crossings(rings, shape[0]).fill(0, shape[0], shape[1])

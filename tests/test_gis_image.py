@@ -10,7 +10,6 @@ import pytest
 
 import gis
 from gis import GISError
-from gis._scanline import fill_rows
 from gis.bloom import bloom_index, bloom_pixels, read_bloom_map
 from gis.image import (
     GeoImage,
@@ -295,8 +294,17 @@ def test_gf_water_against_published_mask(shared_data, gf_image, gf_water, gf_mas
         x, y = tr.transform(ring[:, 0], ring[:, 1])
         col, row = gf_image.pixel_of(np.asarray(x), np.asarray(y))
         rings.append(np.column_stack([col, row]))
-    truth = fill_rows(rings, gf_image.shape).astype(bool)
-    assert iou(gf_water, truth) > 0.98  # SOURCES.md: 0.987 for the non-white pixels
+    # even-odd over the rings, by matplotlib (not gis's own scanline), at the centres of
+    # every third pixel each way
+    from matplotlib.path import Path as MplPath
+
+    rows, cols = np.mgrid[0 : gf_image.shape[0] : 3, 0 : gf_image.shape[1] : 3]
+    centres = np.column_stack([cols.ravel(), rows.ravel()])
+    truth = np.zeros(len(centres), bool)
+    for ring in rings:
+        truth ^= MplPath(ring).contains_points(centres)
+    truth = truth.reshape(rows.shape)
+    assert iou(gf_water[::3, ::3], truth) > 0.98  # SOURCES.md: 0.987 for the non-white pixels
     nonwhite = gf_image.pixels.min(axis=2) < 240
     assert iou(gf_water, nonwhite) > 0.99  # bloom streaks are water, white is land
 

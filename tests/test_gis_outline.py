@@ -134,6 +134,19 @@ def test_shapefile_written_here_lonlat_and_prj(tmp_path):
     outline = read_outline(base.with_suffix(".shp"))
     assert len(outline.holes) == 1
     assert outline.bounds == pytest.approx((120.0, 31.0, 120.1, 31.1))
+    # the same rings in UTM zone 51N with an ESRI .prj: converted back to lon/lat
+    import pyproj
+
+    to_utm = pyproj.Transformer.from_crs(4326, 32651, always_xy=True)
+    utm = tmp_path / "utm"
+    with shapefile.Writer(str(utm), shapeType=shapefile.POLYGON) as w:
+        w.field("name", "C")
+        w.poly([np.column_stack(to_utm.transform(*np.array(r).T)).tolist() for r in (ext, HOLE)])
+        w.record("sq")
+    utm.with_suffix(".prj").write_text(pyproj.CRS.from_epsg(32651).to_wkt("WKT1_ESRI"))
+    back = read_outline(utm.with_suffix(".shp"))
+    assert back.bounds == pytest.approx((120.0, 31.0, 120.1, 31.1), abs=1e-9)
+    assert geodesic_area(back) == pytest.approx(geodesic_area(outline), rel=1e-9)
 
 
 def test_from_rings_and_read_only():

@@ -18,7 +18,6 @@ __all__ = [
     "velocity",
     "advect",
     "copy_tiles",
-    "clamp_band",
     "clamp_solid",
     "active_tiles",
     "gradient_error",
@@ -261,9 +260,68 @@ def _bilinear2(ax, ay, x, y):
     )
 
 
+@njit(cache=True)
+def _water_side(phi, layer, x, y, v):
+    """Clamp ``v``, interpolated at (x, y), to the water corners of its cell on its side.
+
+    Next to land the interpolation stencil reaches into the solid, whose extrapolated
+    values come from both sides of a wall one point thick: unclamped, a patch would
+    leak through such a wall. A cell split by a diagonal wall (two opposite solid
+    corners) counts only the water corner on the side of (x, y). A cell without solid
+    corners, or without water ones, leaves ``v`` as it is.
+    """
+    ny, nx = phi.shape
+    i, fx = _cell(x, nx)
+    j, fy = _cell(y, ny)
+    w00 = layer[j, i] == 0
+    w10 = layer[j, i + 1] == 0
+    w01 = layer[j + 1, i] == 0
+    w11 = layer[j + 1, i + 1] == 0
+    if w00 and w10 and w01 and w11:
+        return v
+    if w10 and w01 and not (w00 or w11):
+        w10 = fx >= fy
+        w01 = not w10
+    elif w00 and w11 and not (w10 or w01):
+        w00 = fx + fy <= 1.0
+        w11 = not w00
+    lo = np.inf
+    hi = -np.inf
+    if w00:
+        lo = min(lo, phi[j, i])
+        hi = max(hi, phi[j, i])
+    if w10:
+        lo = min(lo, phi[j, i + 1])
+        hi = max(hi, phi[j, i + 1])
+    if w01:
+        lo = min(lo, phi[j + 1, i])
+        hi = max(hi, phi[j + 1, i])
+    if w11:
+        lo = min(lo, phi[j + 1, i + 1])
+        hi = max(hi, phi[j + 1, i + 1])
+    if lo > hi:
+        return v
+    return min(max(v, lo), hi)
+
+
+@njit(cache=True)
+def _growth_foot(vx, vy, x, y, sx, sy):
+    """Trace (x, y) back through the growth velocity with the midpoint rule."""
+    gx, gy = _bilinear2(vx, vy, x, y)
+    gx, gy = _bilinear2(vx, vy, x - 0.5 * sx * gx, y - 0.5 * sy * gy)
+    return x - sx * gx, y - sy * gy
+
+
+@njit(cache=True)
+def _sample(phi, layer, x, y, cubic, near):
+    """Interpolate phi at (x, y), kept to its side of the walls when ``near``."""
+    v = _cubic(phi, x, y) if cubic else _bilinear(phi, x, y)
+    return _water_side(phi, layer, x, y, v) if near else v
+
+
 @njit(cache=True, parallel=PARALLEL)
-def advect(phi, out, ux, uy, vx, vy, shore, tiles, near_solid, dx, dy, dt, cubic, growth,
-           g_uniform, dux, duy, d_uniform, width):
+def advect(phi, out, ux, uy, vx, vy, layer, shore, tiles, near_solid, dx, dy, dt, cubic,
+           dux, duy, d_uniform, width):
     """Semi-Lagrangian step (equation 5): drift backtrace, then growth, both midpoint (RK2).
 
     ``x1 = x - dt * u(x - dt/2 * u(x))`` with the drift u, then
@@ -272,23 +330,24 @@ def advect(phi, out, ux, uy, vx, vy, shore, tiles, near_solid, dx, dy, dt, cubic
     ``out[x] = phi(x0)``, interpolated with Catmull-Rom bicubic (``cubic``) or bilinear,
     clamped to +/- ``width``. Splitting so keeps a drifting, growing patch exact however
     far a step drifts it. A water point next to land that the drift pushes onshore holds
-    its patch: material cannot leave through the shore, so there the value may only
-    fall, except for the growth (or die-off) term.
+    its patch: material cannot leave through the shore, so there the value is at most
+    what growth (or die-off) alone would make it.
     """
     ny, nx = phi.shape
     sx = dt / dx
     sy = dt / dy
     for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        near = near_solid[tiles[t, 0], tiles[t, 1]] != 0
         # A uniform drift away from walls is its own midpoint value.
-        straight = d_uniform and near_solid[tiles[t, 0], tiles[t, 1]] == 0
+        straight = d_uniform and not near
         for j in range(j0, j1):
             for i in range(i0, i1):
                 p = phi[j, i]
                 if abs(p) >= width and shore[j, i] == 0:
                     # Far from the front: if the foot's cell is clamped alike, so is this.
-                    ci, fx = _cell(i - sx * (ux[j, i] + vx[j, i]), nx)
-                    cj, fy = _cell(j - sy * (uy[j, i] + vy[j, i]), ny)
+                    ci, _ = _cell(i - sx * (ux[j, i] + vx[j, i]), nx)
+                    cj, _ = _cell(j - sy * (uy[j, i] + vy[j, i]), ny)
                     if (phi[cj, ci] == p and phi[cj, ci + 1] == p and phi[cj + 1, ci] == p
                             and phi[cj + 1, ci + 1] == p):
                         out[j, i] = p
@@ -299,19 +358,11 @@ def advect(phi, out, ux, uy, vx, vy, shore, tiles, near_solid, dx, dy, dt, cubic
                 else:
                     mx, my = _bilinear2(ux, uy, i - 0.5 * sx * ux[j, i],
                                         j - 0.5 * sy * uy[j, i])
-                x1 = i - sx * mx
-                y1 = j - sy * my
-                gx, gy = _bilinear2(vx, vy, x1, y1)
-                gx, gy = _bilinear2(vx, vy, x1 - 0.5 * sx * gx, y1 - 0.5 * sy * gy)
-                x0 = x1 - sx * gx
-                y0 = y1 - sy * gy
-                if cubic:
-                    v = _cubic(phi, x0, y0)
-                else:
-                    v = _bilinear(phi, x0, y0)
+                x0, y0 = _growth_foot(vx, vy, i - sx * mx, j - sy * my, sx, sy)
+                v = _sample(phi, layer, x0, y0, cubic, near)
                 if shore[j, i] != 0 and is_held(shore, dux, duy, d_uniform, j, i):
-                    g = growth[0, 0] if g_uniform else growth[j, i]
-                    v = min(v, phi[j, i] - g * dt)
+                    x0, y0 = _growth_foot(vx, vy, float(i), float(j), sx, sy)
+                    v = min(v, _sample(phi, layer, x0, y0, cubic, near))
                 out[j, i] = min(max(v, -width), width)
 
 
@@ -324,17 +375,6 @@ def copy_tiles(src, dst, tiles):
         for j in range(j0, j1):
             for i in range(i0, i1):
                 dst[j, i] = src[j, i]
-
-
-@njit(cache=True, parallel=PARALLEL)
-def clamp_band(phi, tiles, width):
-    """Clamp phi to +/- ``width`` on the tiles."""
-    ny, nx = phi.shape
-    for t in prange(tiles.shape[0]):
-        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
-        for j in range(j0, j1):
-            for i in range(i0, i1):
-                phi[j, i] = min(max(phi[j, i], -width), width)
 
 
 @njit(cache=True, parallel=PARALLEL)

@@ -316,10 +316,9 @@ class Simulation:
                               self._g_uniform,
                               dux, duy, d_uniform, self.width, self._ux, self._uy,
                               self._vx, self._vy)
-            _kernels.advect(phi, work, self._ux, self._uy, self._vx, self._vy,
+            _kernels.advect(phi, work, self._ux, self._uy, self._vx, self._vy, layer,
                             self._shore, tiles, self._near_solid, dx, dy, dt,
-                            self.scheme == "cubic", self._growth, self._g_uniform,
-                            dux, duy, d_uniform, self.width)
+                            self.scheme == "cubic", dux, duy, d_uniform, self.width)
             _kernels.copy_tiles(work, phi, tiles)
             if self.reinit_every and (self.steps + 1) % self.reinit_every == 0:
                 err = _kernels.gradient_error(phi, tiles, dx, dy, 2.0 * self._h)
@@ -333,12 +332,15 @@ class Simulation:
         self.steps += 1
 
     def _reinit(self, tiles: np.ndarray, drift: tuple[np.ndarray, np.ndarray, bool]) -> None:
+        """Reinitialise phi on ``tiles`` (patches held by ``drift`` keep their depth)."""
         dx, dy = self.domain.spacing
         mask = self._mark
         mask[tiles[:, 0], tiles[:, 1]] = 1
         reinit_tiles(self.phi, self._work, tiles, mask, dx, dy, self.width, self._shore,
                      drift[0], drift[1], drift[2], True)
         mask[tiles[:, 0], tiles[:, 1]] = 0
+        _kernels.clamp_solid(self.phi, self._layer, tiles, self._solid_tiles, self._eps,
+                             self.width)
         self.reinits += 1
 
     def reinitialize(self) -> None:
@@ -350,8 +352,6 @@ class Simulation:
         tiles = _kernels.grow_band(self._tiles, self._flags, self._rings, self._mark)
         if tiles.shape[0]:
             self._reinit(tiles, self._drift_at(self.time))
-            _kernels.clamp_solid(self.phi, self._layer, tiles, self._solid_tiles, self._eps,
-                                 self.width)
             _kernels.active_tiles(self.phi, tiles, self.width, self._flags)
             self._tiles = tiles
             self._vtk_phi.Modified()

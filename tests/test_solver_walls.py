@@ -68,9 +68,13 @@ def test_growth_against_an_island_stops_at_its_shore():
     assert (sim.phi[solid] > 0).all()
     # The patch has wrapped round the island: covered water on its far (east) side.
     assert (sim.phi[8:14, 47] <= 0).any()
-    # The front keeps away from the island's points.
+    # The front stays on the water side of the island's shore, half-way between its
+    # points (x 580-590, y 1016-1026) and the water points around them.
     pts = sim.front().points
-    assert pts[:, 0].min() >= 500.0 + 2.0 - 1e-3
+    inside = ((pts[:, 0] > 579.0 + 1e-6) & (pts[:, 0] < 591.0 - 1e-6)
+              & (pts[:, 1] > 1015.0 + 1e-6) & (pts[:, 1] < 1027.0 - 1e-6))
+    assert not inside.any()
+    assert (np.abs(pts[:, 0] - 579.0) < 0.05).any()  # it does reach the west shore
 
 
 def test_tangential_drift_along_a_wall_keeps_the_shape():
@@ -109,3 +113,44 @@ def test_wall_velocity_is_the_papers_boundary_condition():
     top = solid.shape[0] - 1  # the north rim: water to its south
     assert uy[top, 75] == pytest.approx(-uy[top - 1, 75]) and uy[top - 1, 75] == 0.3
     assert ux[top, 75] == pytest.approx(0.7)
+
+
+@pytest.mark.parametrize("wall", ["straight", "diagonal"])
+def test_a_patch_does_not_leak_through_a_wall_one_point_thick(wall):
+    # Regression: the stencils reached across thin walls, whose extrapolated values mix
+    # both sides, and the patch came out on the far side.
+    n = 80
+    j, i = np.mgrid[0:n, 0:n]
+    solid = (i == 40) if wall == "straight" else (i == j)
+    far = (i > 40) if wall == "straight" else (i > j)
+    domain = solver.Domain(solid, 1.0)
+    centre = (30.0, 40.0) if wall == "straight" else (25.0, 50.0)
+    drift = (1.0, 0.3) if wall == "straight" else (0.7, -0.7)
+    phi0 = solver.seeds_to_phi(domain, [(*centre, 6.0)])
+    sim = solver.Simulation(domain, phi0, growth=0.1, drift=drift)
+    lowest = []
+    sim.advance(80.0, on_step=lambda s: lowest.append(s.phi[solid].min()))
+    assert min(lowest) > 0.0
+    assert not (sim.phi[far] <= 0).any()
+    assert (sim.phi[~far & ~solid] <= 0).any(), "the patch vanished into the wall"
+
+
+def test_onshore_drift_does_not_cover_clear_shore():
+    # Regression: a shore point that the drift pushes onshore lost growth * dt each step
+    # even with no patch near it, and the shore filled up by itself (unless a
+    # reinitialisation happened to reset it first).
+    n = 80
+    solid = np.zeros((n, n), dtype=bool)
+    solid[:, :10] = True  # land on the west; the first water column is 10
+    domain = solver.Domain(solid, 1.0)
+    phi0 = solver.seeds_to_phi(domain, [(25.0, 40.0, 5.0)])
+    sim = solver.Simulation(domain, phi0, growth=0.2, drift=(-0.01, 0.0), reinit_every=0)
+    sim.advance(40.0)
+    assert (sim.phi[:, 10] > 0).all()
+    r = _front_radius(sim, 25.0 - 0.4, 40.0)
+    assert np.abs(r - (5.0 + 0.2 * 40.0)).max() < 0.5
+
+
+def _front_radius(sim, cx, cy):
+    pts = sim.front().points
+    return np.hypot(pts[:, 0] - cx, pts[:, 1] - cy)

@@ -88,6 +88,29 @@ def test_seed_on_land_names_the_nearest_water(grid):
     assert nearest / 1e3 == pytest.approx(km, abs=0.1)
 
 
+def test_seed_map_outline_and_seeds_together(grid, tmp_path):
+    import json
+
+    domain, projection, _ = grid
+    square = [[120.1, 31.1], [120.2, 31.1], [120.2, 31.2], [120.1, 31.2], [120.1, 31.1]]
+    bloom = {"type": "Polygon", "coordinates": [square]}
+    (tmp_path / "bloom.geojson").write_text(json.dumps(bloom))
+    extra = '[seed_map]\nfile = "bloom.geojson"\n'
+    phi = initial_phi(scenario(extra, tmp=tmp_path), domain, projection)
+    cell = domain.spacing[0] * domain.spacing[1]
+    km2 = (0.1 * 111.32 * np.cos(np.radians(31.15))) * (0.1 * 110.9)  # about 105 km^2
+    assert np.count_nonzero(phi <= 0) * cell / 1e6 == pytest.approx(km2, rel=0.15)
+    # its centre is where the square is
+    x, y = projection.forward(120.15, 31.15)
+    i, j = (round(float(v)) for v in domain.index_of(x, y))
+    assert phi[j, i] < 0
+    # with a seed as well: both patches
+    extra += '[[seeds]]\nlon = 120.2\nlat = 31.45\nradius = "2 km"\n'
+    both = initial_phi(scenario(extra, tmp=tmp_path), domain, projection)
+    gained = np.count_nonzero(both <= 0) - np.count_nonzero(phi <= 0)
+    assert gained * cell == pytest.approx(np.pi * 2000**2, rel=0.5)
+
+
 def test_growth_raster_is_sampled_on_the_grid(grid, tmp_path):
     domain, projection, _ = grid
     (tmp_path / "g.asc").write_text(

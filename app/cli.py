@@ -180,11 +180,10 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
 
 def _summary(result, out: Path) -> str:
     a0, a1 = result.areas[0] / 1e6, result.areas[-1] / 1e6
-    frames = "" if not (out / "frames").is_dir() else f"{len(result.times)} frames, "
     movie = f", movie {result.movie}" if result.movie is not None else ""
     return (
-        f"bloomfront: wrote {frames}area.csv, fronts.geojson, phi.pvd and phi_final.vti "
-        f"into {out}{os.sep}{movie} (covered area {a0:.1f} -> {a1:.1f} km^2 over "
+        f"bloomfront: wrote {len(result.times)} frames, area.csv, fronts.geojson, phi.pvd and "
+        f"phi_final.vti into {out}{os.sep}{movie} (covered area {a0:.1f} -> {a1:.1f} km^2 over "
         f"{units.format_duration(float(result.times[-1]))})"
     )
 

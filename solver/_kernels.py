@@ -22,6 +22,7 @@ __all__ = [
     "active_tiles",
     "gradient_error",
     "grow_band",
+    "max_speed2",
 ]
 
 TILE = 8
@@ -443,6 +444,18 @@ def gradient_error(phi, tiles, dx, dy, near):
                 total += abs(np.sqrt(gx * gx + gy * gy) - 1.0)
                 count += 1
     return total / count if count else 0.0
+
+
+@njit(cache=True)
+def max_speed2(ux, uy):
+    """Largest ``ux**2 + uy**2`` of two arrays, in one pass without temporaries."""
+    best = 0.0
+    for j in range(ux.shape[0]):
+        for i in range(ux.shape[1]):
+            s = ux[j, i] * ux[j, i] + uy[j, i] * uy[j, i]
+            if s > best:
+                best = s
+    return best
 
 
 @njit(cache=True)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 import pyvista as pv
@@ -31,6 +31,15 @@ REINIT_TOL = 0.1
 SOLID_LAYERS = 4
 
 Drift = tuple[float, float] | tuple[np.ndarray, np.ndarray] | Callable[[float], tuple]
+
+
+class _DriftField(NamedTuple):
+    """A checked drift: (ux, uy) as (1, 1) arrays when uniform, and its largest speed."""
+
+    ux: np.ndarray
+    uy: np.ndarray
+    uniform: bool
+    speed: float
 
 
 class Simulation:
@@ -139,7 +148,7 @@ class Simulation:
         self._growth, self._g_uniform = check_field(growth, "growth", shape, self.dtype)
         self._gmax = float(np.abs(self._growth).max())
         self._drift_fn: Callable[[float], tuple] | None = None
-        self._drift_memo: dict[float, tuple[np.ndarray, np.ndarray, bool]] = {}
+        self._drift_memo: dict[float, _DriftField] = {}
         if callable(drift):
             self._drift_fn = drift
             self._drift = None
@@ -198,7 +207,8 @@ class Simulation:
     def _eps(self) -> float:
         return 1e-3 * self._h
 
-    def _check_drift(self, value: object, name: str) -> tuple[np.ndarray, np.ndarray, bool]:
+    def _check_drift(self, value: object, name: str) -> _DriftField:
+        """Validate a drift value; return it with its largest speed (computed once)."""
         shape = self.domain.shape
         if isinstance(value, np.ndarray) and value.ndim == 3 and value.shape[0] == 2:
             parts = (value[0], value[1])
@@ -220,9 +230,14 @@ class Simulation:
         if ux_uniform != uy_uniform:
             ux = np.broadcast_to(ux, shape).copy() if ux_uniform else ux
             uy = np.broadcast_to(uy, shape).copy() if uy_uniform else uy
-        return ux, uy, ux_uniform and uy_uniform
+        uniform = ux_uniform and uy_uniform
+        if uniform:
+            speed = float(np.hypot(ux[0, 0], uy[0, 0]))
+        else:
+            speed = float(np.sqrt(_kernels.max_speed2(ux, uy)))
+        return _DriftField(ux, uy, uniform, speed)
 
-    def _drift_at(self, t: float) -> tuple[np.ndarray, np.ndarray, bool]:
+    def _drift_at(self, t: float) -> _DriftField:
         if self._drift_fn is None:
             assert self._drift is not None
             return self._drift
@@ -236,15 +251,8 @@ class Simulation:
             self._drift_memo[t] = hit
         return hit
 
-    @staticmethod
-    def _max_speed(drift: tuple[np.ndarray, np.ndarray, bool]) -> float:
-        ux, uy, uniform = drift
-        if uniform:
-            return float(np.hypot(ux[0, 0], uy[0, 0]))
-        return float(np.sqrt((ux.astype(float) ** 2 + uy.astype(float) ** 2).max()))
-
     def _speed(self, t: float) -> float:
-        return self._gmax + self._max_speed(self._drift_at(t))
+        return self._gmax + self._drift_at(t).speed
 
     def stable_dt(self, limit: float = np.inf) -> float:
         """Return the CFL-limited step from the current time, at most ``limit`` seconds.
@@ -307,7 +315,8 @@ class Simulation:
 
     def _step(self, dt: float) -> None:
         dx, dy = self.domain.spacing
-        dux, duy, d_uniform = self._drift_at(self.time + 0.5 * dt)
+        drift = self._drift_at(self.time + 0.5 * dt)
+        dux, duy, d_uniform, _ = drift
         tiles = _kernels.grow_band(self._tiles, self._flags, self._rings, self._mark)
         if tiles.shape[0]:
             phi, work, layer = self.phi, self._work, self._layer
@@ -323,7 +332,7 @@ class Simulation:
             if self.reinit_every and (self.steps + 1) % self.reinit_every == 0:
                 err = _kernels.gradient_error(phi, tiles, dx, dy, 2.0 * self._h)
                 if err > REINIT_TOL:
-                    self._reinit(tiles, (dux, duy, d_uniform))
+                    self._reinit(tiles, drift)
             _kernels.clamp_solid(phi, layer, tiles, self._solid_tiles, self._eps, self.width)
             _kernels.active_tiles(phi, tiles, self.width, self._flags)
             self._vtk_phi.Modified()
@@ -331,13 +340,13 @@ class Simulation:
         self.time += dt
         self.steps += 1
 
-    def _reinit(self, tiles: np.ndarray, drift: tuple[np.ndarray, np.ndarray, bool]) -> None:
+    def _reinit(self, tiles: np.ndarray, drift: _DriftField) -> None:
         """Reinitialise phi on ``tiles`` (patches held by ``drift`` keep their depth)."""
         dx, dy = self.domain.spacing
         mask = self._mark
         mask[tiles[:, 0], tiles[:, 1]] = 1
         reinit_tiles(self.phi, self._work, tiles, mask, dx, dy, self.width, self._shore,
-                     drift[0], drift[1], drift[2], True)
+                     drift.ux, drift.uy, drift.uniform, True)
         mask[tiles[:, 0], tiles[:, 1]] = 0
         _kernels.clamp_solid(self.phi, self._layer, tiles, self._solid_tiles, self._eps,
                              self.width)

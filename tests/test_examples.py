@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import importlib.util
+import json
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,25 @@ SMALL = ["--cells", "80", "--frames", "3", "--size", "160x120", "--quiet"]
 def areas(out: Path) -> np.ndarray:
     with (out / "area.csv").open() as handle:
         return np.array([float(row["area_m2"]) for row in csv.DictReader(handle)])
+
+
+def fronts(out: Path) -> list[dict]:
+    return json.loads((out / "fronts.geojson").read_text())["features"]
+
+
+def centroid(feature: dict) -> np.ndarray:
+    """Centre (lon, lat) of a feature's largest polygon (its exterior ring)."""
+    geometry = feature["geometry"]
+    parts = geometry["coordinates"]
+    parts = parts if geometry["type"] == "MultiPolygon" else [parts]
+    best = (0.0, None)
+    for ring in (np.array(part[0]) for part in parts):
+        x, y = ring[:, 0], ring[:, 1]
+        cross = x[:-1] * y[1:] - x[1:] * y[:-1]
+        area = 0.5 * cross.sum()
+        centre = np.array([((x[:-1] + x[1:]) * cross).sum(), ((y[:-1] + y[1:]) * cross).sum()])
+        best = max(best, (area, centre / (6 * area)), key=lambda b: b[0])
+    return best[1]
 
 
 def test_there_are_examples():
@@ -44,6 +64,16 @@ def test_example_runs(path, tmp_path, request):
     assert len(list((out / "frames").glob("frame_*.png"))) == 3
     if scenario.growth.raster is None and scenario.growth.speed < 0:
         assert np.all(np.diff(a) < 0)  # die-off
+    if scenario.drift.kind == "constant":  # the largest patch moves along the drift
+        first, last = (centroid(f) for f in fronts(out)[:: len(a) - 1])
+        east, north = (
+            np.sin(np.radians(scenario.drift.towards)),
+            np.cos(np.radians(scenario.drift.towards)),
+        )
+        moved = (last - first) * (np.cos(np.radians(first[1])), 1.0) * 111.2e3  # metres
+        along, across = float(moved @ (east, north)), abs(float(moved @ (north, -east)))
+        drifted = scenario.drift.speed * scenario.duration
+        assert along == pytest.approx(drifted, rel=0.15) and across < 0.1 * drifted
     if scenario.output.movie is not None:
         assert (out / scenario.output.movie).stat().st_size > 0
 

@@ -221,3 +221,20 @@ def test_large_courant_numbers_keep_drift_and_growth_exact(cfl):
     sim.advance(40.0)
     cx, cy, r = _circle_fit(sim)
     np.testing.assert_allclose((cx, cy, r), (65.0, 50.0, 6.0), atol=0.25 * h)
+
+
+def test_covered_area_is_exact_for_a_straight_front():
+    # Marching squares is exact where phi is linear: a tilted half-plane, cut at an
+    # irrational place (counting cells would be off by up to a cell per column).
+    domain = _open_lake(n=40, h=2.0)
+    x, y = domain.coordinates()
+    xx, yy = np.meshgrid(x, y)
+    a, c = 0.3, 31.4159  # covered: y <= a * x + c
+    phi0 = (yy - a * xx - c) / np.hypot(1.0, a)
+    sim = solver.Simulation(domain, phi0)
+    w = x[-1]
+    exact = c * w + 0.5 * a * w * w  # below the line, over 0 <= x <= w
+    # (Where the front meets the grid's edge, the reinitialisation measures distances to
+    # the segment's end, which moves the crossings there a little.)
+    assert sim.covered_area() == pytest.approx(exact, rel=1e-5)
+    assert abs(np.count_nonzero(sim.phi <= 0) * 4.0 / exact - 1.0) > 0.01  # counting

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import csv
 import re
+import warnings
+import zipfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from datetime import datetime
@@ -275,11 +277,13 @@ def _read_asc(path: Path) -> LonLatGrid:
                 handle.seek(pos)
                 break
             header[parts[0].lower()] = float(parts[1])
-        data = np.loadtxt(handle, ndmin=2)
-    try:
-        nx, ny, cell = int(header["ncols"]), int(header["nrows"]), header["cellsize"]
-    except KeyError as missing:
-        raise ScenarioError(f"{path}: ESRI ASCII grid without {missing.args[0]}") from None
+        try:
+            nx, ny, cell = int(header["ncols"]), int(header["nrows"]), header["cellsize"]
+        except KeyError as missing:
+            raise ScenarioError(f"{path}: ESRI ASCII grid without {missing.args[0]}") from None
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # no values: reported below
+            data = np.loadtxt(handle, ndmin=2)
     if data.shape != (ny, nx):
         raise ScenarioError(f"{path}: {data.shape[0]}x{data.shape[1]} values, header {ny}x{nx}")
     if "xllcenter" in header:
@@ -293,6 +297,8 @@ def _read_asc(path: Path) -> LonLatGrid:
 
 
 def _read_npz(path: Path) -> LonLatGrid:
+    if not zipfile.is_zipfile(path):
+        raise ScenarioError(f"{path}: not a NumPy .npz file (write it with numpy.savez)")
     with np.load(path) as npz:
         arrays = {k: np.asarray(npz[k], dtype=float) for k in npz.files}
     for key in ("lon", "lat"):

@@ -137,6 +137,15 @@ def test_grid_errors(tmp_path, name, payload, match):
         forcing.read_lonlat_grid(path)
 
 
+def test_grid_files_that_are_not_grids(tmp_path):
+    (tmp_path / "empty.asc").write_text("ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n")
+    with pytest.raises(ScenarioError, match=r"empty.asc: 0x1 values, header 2x2"):
+        forcing.read_lonlat_grid(tmp_path / "empty.asc")  # and no numpy warning
+    (tmp_path / "text.npz").write_text("not a zip")
+    with pytest.raises(ScenarioError, match=r"text.npz: not a NumPy .npz file"):
+        forcing.read_lonlat_grid(tmp_path / "text.npz")
+
+
 def test_grid_missing_and_unknown_format(tmp_path):
     with pytest.raises(ScenarioError, match=r"not found"):
         forcing.read_lonlat_grid(tmp_path / "nope.asc")

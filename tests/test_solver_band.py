@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import tracemalloc
+
 import numpy as np
 import pytest
 
@@ -49,3 +51,27 @@ def test_reinitialize_now_keeps_the_front(dtype):
     assert sim.covered_area() == pytest.approx(a0, rel=1e-3)
     near = np.abs(phi0) < 3.0
     assert np.abs(sim.phi[near] - phi0[near]).max() < 0.05
+
+
+def test_memory_is_a_few_full_grid_arrays():
+    # The budget: about a dozen full-grid arrays at any time. Count what a
+    # simulation allocates (kernels already loaded), at construction and while stepping.
+    warm = _sim(64, growth=0.1, drift=(np.zeros((64, 64)), np.zeros((64, 64))))
+    warm.advance(2.0)
+    n = 400
+    full = n * n * 8
+    domain = solver.Domain(np.zeros((n, n), dtype=bool), 1.0)
+    phi0 = solver.seeds_to_phi(domain, [(200.0, 200.0, 30.0)])
+    drift = (np.full((n, n), 0.2), np.zeros((n, n)))
+    tracemalloc.start()
+    try:
+        sim = solver.Simulation(domain, phi0, growth=0.1, drift=drift)
+        held, peak = tracemalloc.get_traced_memory()
+        assert held < 8 * full and peak < 10 * full
+        tracemalloc.reset_peak()
+        before = tracemalloc.get_traced_memory()[0]
+        sim.advance(10.0)
+        sim.covered_area()
+        assert tracemalloc.get_traced_memory()[1] - before < 0.5 * full
+    finally:
+        tracemalloc.stop()

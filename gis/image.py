@@ -274,20 +274,23 @@ def _clusters(rgb: np.ndarray, valid: np.ndarray | None) -> tuple[np.ndarray, np
     return label.reshape(h, w), centres
 
 
-def _water_clusters(label: np.ndarray, centres: np.ndarray, frame: np.ndarray) -> np.ndarray:
+def _water_clusters(label: np.ndarray, centres: np.ndarray, frame: tuple) -> np.ndarray:
     """Pick the water clusters.
 
-    Water clusters are those rare on the frame (the image's or the hint rectangle's edge),
-    where land is; failing that, the bluest, darkest cluster.
+    Water clusters are those rare in the frame's corners (the image's or the hint
+    rectangle's: squares of a tenth of its shorter side), where land is: at most half as
+    common there as in the whole frame. A lake in a top view often touches the frame's
+    edges, but seldom fills its corners. Failing that, the bluest, darkest cluster.
     """
     k = len(centres)
     inside = label[frame]
-    share_all = np.bincount(label.ravel(), minlength=k) / label.size
-    border = np.concatenate([inside[0], inside[-1], inside[:, 0], inside[:, -1]])
-    share_border = np.bincount(border, minlength=k) / max(1, border.size)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(share_all > 0, share_border / share_all, np.inf)
-    water = ratio < 0.5
+    c = max(2, min(inside.shape) // 10)
+    corners = np.concatenate(
+        [inside[:c, :c], inside[:c, -c:], inside[-c:, :c], inside[-c:, -c:]], axis=None
+    )
+    share_all = np.bincount(inside.ravel(), minlength=k) / inside.size
+    share_corners = np.bincount(corners, minlength=k) / corners.size
+    water = (share_all > 0) & (share_corners < 0.5 * share_all)
     if not water.any() or water.all():
         water = np.zeros(k, bool)
         water[int(np.argmax([_water_score(c) for c in centres]))] = True
@@ -309,9 +312,9 @@ def _two_groups(centres: np.ndarray) -> np.ndarray:
 def _initial_labels(rgb: np.ndarray, valid: np.ndarray | None, hint: Any) -> np.ndarray:
     """Build GrabCut's starting mask.
 
-    The colours are clustered (k-means in Lab, 4 clusters); clusters rare on the image's
-    edge (where land is, in a view of a lake) are probable water, the rest probable land.
-    A hint overrides: a rectangle (outside it is land; its edge plays the image's edge),
+    The colours are clustered (k-means in Lab, 4 clusters); clusters rare in the image's
+    corners (where land is, in a view of a lake) are probable water, the rest probable
+    land. A hint overrides: a rectangle (outside it is land; its corners play the image's),
     a rough mask (used as the start), or water seed points (the clusters are split in two
     groups by colour, and the seeds' group is water).
     """
@@ -380,11 +383,11 @@ def segment_water(
     """Segment water from land in a top-view image with GrabCut (paper eq. 1).
 
     GrabCut is started automatically: the colours are grouped in four clusters (k-means in
-    Lab, seeded); clusters that are rare on the image's edge - where the land around a
-    lake is - are probable water, the others probable land (if none is rare there, the
-    bluest, darkest cluster is water). This suits an ordinary top view of a lake where
-    water has colours of its own; for a crop inside a lake, or other hard images, a hint
-    helps.
+    Lab, seeded); clusters that are rare in the image's corners - where the land around a
+    lake is, even when the lake touches the image's edges - are probable water, the others
+    probable land (if none is rare there, the bluest, darkest cluster is water). This
+    suits an ordinary top view of a lake where water has colours of its own; for a crop
+    inside a lake, or other hard images, a hint helps.
 
     Parameters
     ----------

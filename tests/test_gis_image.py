@@ -198,7 +198,7 @@ def test_segment_with_hints(synthetic, kind):
 
 def test_segment_seed_hint_on_a_crop_inside_the_lake():
     # water all round the frame, an island in the middle: the automatic start takes the
-    # colour rare on the frame (the island) for water; one seed on the water fixes it
+    # colour rare in the corners (the island) for water; one seed on the water fixes it
     rng = np.random.default_rng(5)
     rows, cols = np.mgrid[0:200, 0:200]
     island = (cols - 100) ** 2 + (rows - 100) ** 2 < 50**2
@@ -307,6 +307,17 @@ def test_gf_water_against_published_mask(shared_data, gf_image, gf_water, gf_mas
     assert iou(gf_water[::3, ::3], truth) > 0.98  # SOURCES.md: 0.987 for the non-white pixels
     nonwhite = gf_image.pixels.min(axis=2) < 240
     assert iou(gf_water, nonwhite) > 0.99  # bloom streaks are water, white is land
+
+
+def test_segment_real_picture_where_the_lake_touches_the_edges(shared_data):
+    # the drift figure of the same scene: blue water and green bloom under red arrows, on
+    # white land; the lake runs into the picture's left and bottom edges (half the edge
+    # pixels are blue), but not into its corners. White is land, everything else water.
+    picture = read_image(shared_data / "taihu_bloom_drift_gf_20210530.png")
+    edge = np.concatenate([picture.pixels[0], picture.pixels[-1]] + [picture.pixels[:, 0]])
+    assert (edge.min(axis=1) < 240).mean() > 0.3
+    nonwhite = picture.pixels.min(axis=2) < 240
+    assert iou(segment_water(picture), nonwhite) > 0.98
 
 
 def test_gf_voxelize_on_the_mask_grid(gf_image, gf_water, gf_grid):

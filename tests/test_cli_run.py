@@ -52,6 +52,7 @@ def test_results_without_frames(case, tmp_path):
     assert case.simulation.time == 4 * 3600
     names = sorted(p.name for p in (tmp_path / "out").iterdir())
     assert names == ["area.csv", "fronts.geojson", "phi", "phi.pvd", "phi_final.vti"]
+    assert sorted(result.files) == [tmp_path / "out" / name for name in names]
     doc = json.loads((tmp_path / "out" / "fronts.geojson").read_text())
     km2 = [f["properties"]["area_km2"] for f in doc["features"]]
     np.testing.assert_allclose(km2, result.areas / 1e6, rtol=1e-5)

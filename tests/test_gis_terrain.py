@@ -101,30 +101,41 @@ def test_terrain_from_real_dem(osm_grid, shared_data):
     assert solid[j, i] and h[j - 3 : j + 4, i - 3 : i + 4].max() > 50
 
 
-def test_terrain_heights_above_the_lake_level(tmp_path):
-    # a tilted plane z = 5 + 200 (lon - 120) + 300 (lat - 31) as an ESRI ASCII grid (row 1
-    # north): bilinear sampling is exact on it, so each land point's height is the plane
-    # at its lon/lat minus the lake level, and the water is at z = 0
+@pytest.mark.parametrize("epsg", [4326, 32651])
+def test_terrain_heights_above_the_lake_level(tmp_path, epsg):
+    # a tilted plane as an ESRI ASCII grid (row 1 north), in lon/lat or in UTM 51N with a
+    # .prj: bilinear sampling is exact on a plane, so each land point's height is the
+    # plane at its place minus the lake level, and the water is at z = 0
+    import pyproj
+
+    to_dem = pyproj.Transformer.from_crs(4326, epsg, always_xy=True)
+    x0, y0 = to_dem.transform(120.0, 31.0)
+    step = 0.01 if epsg == 4326 else 1000.0
+    slope = np.array([200.0, 300.0]) if epsg == 4326 else np.array([2e-3, 3e-3])
+
+    def plane(x, y):
+        return 5 + slope[0] * (x - x0) + slope[1] * (y - y0)
+
     n = 61
-    lon = 120.0 + np.arange(n) * 0.01
-    lat = 31.0 + np.arange(n) * 0.01
-    plane = 5 + 200 * (lon[None, :] - 120) + 300 * (lat[::-1, None] - 31)
+    xs, ys = x0 + step * np.arange(n), y0 + step * np.arange(n)
+    z = plane(xs[None, :], ys[::-1, None])
     path = tmp_path / "plane.asc"
-    header = f"ncols {n}\nnrows {n}\nxllcenter 120\nyllcenter 31\ncellsize 0.01\n"
-    path.write_text(header + "\n".join(" ".join(f"{v:.6f}" for v in row) for row in plane))
+    header = f"ncols {n}\nnrows {n}\nxllcenter {x0!r}\nyllcenter {y0!r}\ncellsize {step}\n"
+    path.write_text(header + "\n".join(" ".join(f"{v:.9f}" for v in row) for row in z))
+    if epsg != 4326:
+        path.with_suffix(".prj").write_text(pyproj.CRS.from_epsg(epsg).to_wkt("WKT1_ESRI"))
     sq = np.array([[120.2, 31.2], [120.4, 31.2], [120.4, 31.4], [120.2, 31.4]])
     p = Projection(120.3, 31.3)
     solid, spacing, origin = rasterize(Outline(((sq, ()),)), p, cells=40, margin=6)
-    grid = terrain(solid, spacing, origin, p, dem=path, exaggeration=2.0, lake_level=60.0)
+    grid = terrain(solid, spacing, origin, p, dem=path, exaggeration=2.0, lake_level=100.0)
     ny, nx = solid.shape
     h = grid["elevation"].reshape(ny, nx)
-    x, y = grid.points[:, 0].reshape(ny, nx), grid.points[:, 1].reshape(ny, nx)
-    glon, glat = p.inverse(x, y)
-    truth = 5 + 200 * (glon - 120) + 300 * (glat - 31) - 60.0
+    gx, gy = grid.points[:, 0].reshape(ny, nx), grid.points[:, 1].reshape(ny, nx)
+    truth = plane(*to_dem.transform(*p.inverse(gx, gy))) - 100.0
     land = solid & (truth > MIN_LAND_HEIGHT)
-    assert land.sum() > 100
+    assert land.sum() > 100 and (solid & ~land).sum() > 10
     assert h[land] == pytest.approx(truth[land], abs=1e-6)
-    assert np.all(h[solid & (truth <= MIN_LAND_HEIGHT)] == MIN_LAND_HEIGHT)
+    assert np.all(h[solid & ~land] == MIN_LAND_HEIGHT)
     assert np.all(h[~solid] == 0)
     assert grid.points[:, 2] == pytest.approx(2.0 * h.ravel())
 

@@ -35,10 +35,21 @@ def grid_limit() -> int:
     int
         The limit (``2**31 - 1`` at most). ``BLOOMFRONT_MAX_CELLS`` in the environment
         overrides it.
+
+    Raises
+    ------
+    GISError
+        When ``BLOOMFRONT_MAX_CELLS`` is not a number.
     """
     env = os.environ.get("BLOOMFRONT_MAX_CELLS")
     if env:
-        return int(float(env))
+        try:
+            return int(float(env))
+        except (ValueError, OverflowError):
+            raise GISError(
+                f"BLOOMFRONT_MAX_CELLS={env!r} in the environment must be a number of cells "
+                "(such as 1e8); fix it or unset it"
+            ) from None
     try:
         memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):

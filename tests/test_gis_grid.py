@@ -251,3 +251,6 @@ def test_rasterize_limit_from_environment(monkeypatch):
     monkeypatch.setenv("BLOOMFRONT_MAX_CELLS", "1000")
     with pytest.raises(GISError, match=r"cells=33 or less"):
         rasterize(square_outline(), cells=100)
+    monkeypatch.setenv("BLOOMFRONT_MAX_CELLS", "lots")
+    with pytest.raises(GISError, match=r"BLOOMFRONT_MAX_CELLS='lots' in the environment"):
+        rasterize(square_outline(), cells=100)

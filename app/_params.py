@@ -46,7 +46,8 @@ def param(
         Whether ``lo`` itself is excluded.
     kind : {"path", "outpath", "bool", "int", "float", "str", "pair", "list"}, optional
         How the TOML value is read when it is not a quantity: "path" is resolved against
-        the scenario's folder, "outpath" is kept as written (relative to the output folder).
+        the scenario's folder, "outpath" is kept as written (relative to the output folder);
+        a "list" with a ``unit`` is a list of quantities.
 
     Returns
     -------
@@ -89,6 +90,10 @@ def _number(value: Any, name: str, integer: bool) -> float | int:
 
 def _read(value: Any, f: dataclasses.Field, name: str, base: Path | None) -> Any:
     unit, kind = f.metadata.get("unit"), f.metadata.get("kind")
+    if kind == "list":
+        if not isinstance(value, list | tuple):
+            raise ScenarioError(f"{name} = {value!r} is not a list")
+        return tuple(value if unit is None else (units.parse(v, unit, name=name) for v in value))
     if unit is not None:
         return units.parse(value, unit, name=name)
     if kind in ("path", "outpath"):
@@ -112,10 +117,6 @@ def _read(value: Any, f: dataclasses.Field, name: str, base: Path | None) -> Any
         if not isinstance(value, list | tuple) or len(value) != 2:
             raise ScenarioError(f"{name} = {value!r} is not a pair [a, b]")
         return tuple(_number(v, name, False) for v in value)
-    if kind == "list":
-        if not isinstance(value, list | tuple):
-            raise ScenarioError(f"{name} = {value!r} is not a list")
-        return tuple(value)
     return value
 
 

@@ -337,21 +337,13 @@ class OutputSpec(_Section):
     SECTION: ClassVar[str] = "output"
     frames: int = param(25, kind="int", lo=2, hi=100000)
     every: float | None = param(unit="time", lo=0.0, lo_open=True)
-    times: tuple[float, ...] | None = param(kind="list")
+    times: tuple[float, ...] | None = param(kind="list", unit="time", lo=0.0)
     movie: Path | None = param(kind="outpath")
     fps: int = param(10, kind="int", lo=1, hi=120)
 
     def _validate(self) -> None:
         if self.every is not None and self.times is not None:
             raise ScenarioError("[output] gives every and times; give only one")
-        if self.times is not None:
-            values = tuple(
-                v if isinstance(v, float) else parse(v, "time", name="output.times")
-                for v in self.times
-            )
-            if any(not np.isfinite(v) or v < 0 for v in values):
-                raise ScenarioError("output.times must be times >= 0")
-            object.__setattr__(self, "times", values)
         if self.movie is not None and self.movie.suffix.lower() not in (".mp4", ".gif"):
             raise ScenarioError(f"movie {str(self.movie)!r} must end in .mp4 or .gif")
 

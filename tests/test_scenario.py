@@ -121,6 +121,11 @@ def test_relative_paths_resolve_against_the_scenario_folder(tmp_path):
         ("start = 'yesterday'\n", r"start = 'yesterday' is not a date and time"),
         ("start = 08:00:00\n", r"start = 08:00:00 is not a date and time"),
         ("[output]\ntimes = 5\n", r"^test\.toml: output\.times = 5 is not a list"),
+        (
+            '[output]\ntimes = ["-1 h"]\n',
+            r"output\.times = -3600 s is out of range \(must be >= 0",
+        ),
+        ('[output]\ntimes = ["soon"]\n', r"output\.times = 'soon' is not a time"),
         ("grid = 5\n", r"\[grid\] must be a table"),
     ],
 )

@@ -4,43 +4,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from datetime import datetime
-from typing import Literal
 
 import numpy as np
 import pyvista as pv
 
 import gis
 import solver
+from app.scenario import RenderSpec
 
-__all__ = ["Case", "RenderOptions"]
-
-
-@dataclass(frozen=True)
-class RenderOptions:
-    """How a case is drawn.
-
-    Parameters
-    ----------
-    size : tuple of int
-        Frame size in pixels, (width, height).
-    bloom_rgb : tuple of float
-        Colour of the bloom, each in [0, 1].
-    bloom_opacity : float
-        Opacity of the bloom overlay where phi <= 0, in (0, 1].
-    front_rgb : tuple of float
-        Colour of the phi = 0 isoline.
-    camera : {"oblique", "top"}
-        Initial camera preset.
-    vertical_exaggeration : float
-        Factor applied to terrain heights.
-    """
-
-    size: tuple[int, int] = (1280, 960)
-    bloom_rgb: tuple[float, float, float] = (0.36, 0.62, 0.16)
-    bloom_opacity: float = 0.85
-    front_rgb: tuple[float, float, float] = (0.95, 0.85, 0.1)
-    camera: Literal["oblique", "top"] = "oblique"
-    vertical_exaggeration: float = 10.0
+__all__ = ["Case"]
 
 
 @dataclass
@@ -64,7 +36,7 @@ class Case:
         Simulated clock at time 0 (shown in the viewer).
     terrain : pyvista.DataSet or None
         Land surface around the lake, in the grid's metres (z up, water level at z = 0).
-    render : RenderOptions
+    render : app.scenario.RenderSpec
         Drawing options.
     """
 
@@ -75,7 +47,7 @@ class Case:
     output_times: np.ndarray
     start: datetime
     terrain: pv.DataSet | None = None
-    render: RenderOptions = field(default_factory=RenderOptions)
+    render: RenderSpec = field(default_factory=RenderSpec)
 
     @property
     def domain(self) -> solver.Domain:

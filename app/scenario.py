@@ -14,7 +14,7 @@ import tomllib
 from dataclasses import dataclass
 from datetime import date, datetime, time, timedelta, timezone
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
@@ -427,51 +427,37 @@ def _colour(value: Any, name: str) -> tuple[float, float, float]:
 
 @dataclass(frozen=True)
 class RenderSpec(_Section):
-    """Drawing options; they map one to one onto :class:`app.case.RenderOptions`.
+    """How a case is drawn (the ``[render]`` table; also :attr:`app.case.Case.render`).
 
     Parameters
     ----------
     size : tuple of int
-        Frame size (width, height), written "1280x960".
-    bloom_color, front_color : tuple of float, optional
-        Colours of the bloom and of the phi = 0 line, "#rrggbb" or [r, g, b] in [0, 1].
-    bloom_opacity : float, optional
-        Opacity of the bloom, in (0, 1].
-    camera : {"oblique", "top"}, optional
-        Initial camera.
-    vertical_exaggeration : float, optional
+        Frame size (width, height) in pixels, written "1280x960".
+    bloom_color, front_color : tuple of float
+        Colours of the bloom and of the phi = 0 line, each component in [0, 1]; written
+        "#rrggbb" or [r, g, b].
+    bloom_opacity : float
+        Opacity of the bloom where phi <= 0, in (0, 1].
+    camera : {"oblique", "top"}
+        Initial camera preset.
+    vertical_exaggeration : float
         Factor on terrain heights.
     """
 
     SECTION: ClassVar[str] = "render"
     size: tuple[int, int] = param((1280, 960))
-    bloom_color: tuple[float, float, float] | None = param()
-    front_color: tuple[float, float, float] | None = param()
-    bloom_opacity: float | None = param(kind="float", lo=0.0, hi=1.0, lo_open=True)
-    camera: str | None = param(kind="str")
-    vertical_exaggeration: float | None = param(kind="float", lo=0.0, hi=1000.0)
+    bloom_color: tuple[float, float, float] = param((0.36, 0.62, 0.16))
+    front_color: tuple[float, float, float] = param((0.95, 0.85, 0.1))
+    bloom_opacity: float = param(0.85, kind="float", lo=0.0, hi=1.0, lo_open=True)
+    camera: Literal["oblique", "top"] = param("oblique", kind="str")
+    vertical_exaggeration: float = param(10.0, kind="float", lo=0.0, hi=1000.0)
 
     def _validate(self) -> None:
         object.__setattr__(self, "size", parse_size(self.size))
         for name in ("bloom_color", "front_color"):
-            if getattr(self, name) is not None:
-                object.__setattr__(self, name, _colour(getattr(self, name), f"render.{name}"))
-        if self.camera is not None and self.camera not in ("oblique", "top"):
+            object.__setattr__(self, name, _colour(getattr(self, name), f"render.{name}"))
+        if self.camera not in ("oblique", "top"):
             raise ScenarioError(f'render.camera = {self.camera!r}; use "oblique" or "top"')
-
-    def options(self) -> Any:
-        """Return the matching :class:`app.case.RenderOptions`."""
-        from app.case import RenderOptions
-
-        given = {
-            "size": self.size,
-            "bloom_rgb": self.bloom_color,
-            "front_rgb": self.front_color,
-            "bloom_opacity": self.bloom_opacity,
-            "camera": self.camera,
-            "vertical_exaggeration": self.vertical_exaggeration,
-        }
-        return RenderOptions(**{k: v for k, v in given.items() if v is not None})
 
 
 @dataclass(frozen=True)

@@ -274,7 +274,7 @@ class Scene:
         self.front = pv.PolyData()
         self.plotter.add_mesh(
             self.front,
-            color=options.front_rgb,
+            color=options.front_color,
             line_width=max(2.0, options.size[1] / 240.0),
             lighting=False,
             name="front",
@@ -326,7 +326,7 @@ class Scene:
         self.bloom = BloomImage(
             self._land,
             (self._grid.spacing[0], self._grid.spacing[1]),
-            options.bloom_rgb,
+            options.bloom_color,
             options.bloom_opacity,
         )
         height, width = self.bloom.shape

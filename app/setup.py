@@ -434,5 +434,5 @@ def build_case(scenario: Scenario) -> Case:
         output_times=scenario.output_times,
         start=start,
         terrain=make_terrain(scenario, domain, projection),
-        render=scenario.render.options(),
+        render=scenario.render,
     )

@@ -9,7 +9,8 @@ import pytest
 import pyvista as pv
 
 import solver
-from app.case import Case, RenderOptions
+from app.case import Case
+from app.scenario import RenderSpec
 from app.scene import Scene, caption
 
 pytestmark = pytest.mark.plotting
@@ -45,7 +46,7 @@ def make_case(camera: str = "top", size=(320, 240), radius: float | None = RADIU
         lake_area_m2=float(np.count_nonzero(~solid)) * DX * DX,
         output_times=np.linspace(0.0, 4000.0, 5),
         start=datetime(2024, 7, 1, 6, 0),
-        render=RenderOptions(size=size, camera=camera),
+        render=RenderSpec(size=size, camera=camera),
     )
 
 
@@ -91,7 +92,7 @@ def test_texture_colour_is_tinted_algae(scene):
     rgb = scene.bloom.rgba[..., :3].reshape(-1, 3).astype(float)
     mean = rgb.mean(axis=0) / 255
     assert mean[1] > mean[0] > mean[2]
-    assert np.allclose(mean, scene.case.render.bloom_rgb, atol=0.12)
+    assert np.allclose(mean, scene.case.render.bloom_color, atol=0.12)
     assert rgb[:, 1].std() > 5  # a texture, not a flat colour
 
 

@@ -169,8 +169,8 @@ def test_sizes_and_render_options():
     assert parse_size([320, 240]) == (320, 240)
     with pytest.raises(ScenarioError):
         parse_size("4x4")
-    opts = RenderSpec(size="320x240", bloom_color="#ff0000", camera="top").options()
+    opts = RenderSpec(size="320x240", bloom_color="#ff0000", camera="top")
     assert opts.size == (320, 240)
-    assert opts.bloom_rgb == (1.0, 0.0, 0.0)
+    assert opts.bloom_color == (1.0, 0.0, 0.0)
     assert opts.camera == "top"
-    assert opts.bloom_opacity == 0.85  # RenderOptions' default where the scenario is silent
+    assert opts.bloom_opacity == 0.85 and opts.front_color == (0.95, 0.85, 0.1)  # defaults

@@ -12,7 +12,7 @@ import numpy as np
 from ._crs import check_lonlat
 from ._errors import GISError
 
-__all__ = ["Outline", "Polygon", "read_outline", "ring_area", "points_in_ring"]
+__all__ = ["Outline", "Polygon", "check_outline", "read_outline", "ring_area", "points_in_ring"]
 
 
 class Polygon(NamedTuple):
@@ -212,6 +212,39 @@ class Outline:
             f"Outline({name}{len(self.polygons)} polygon(s), {len(self.holes)} island(s), "
             f"{self.n_vertices} vertices, source={self.source!r})"
         )
+
+
+def check_outline(outline: object, where: str) -> Outline:
+    """Return ``outline`` when it is an :class:`Outline`, else raise saying how to get one.
+
+    Parameters
+    ----------
+    outline : object
+        What the caller was given.
+    where : str
+        The caller, for the message.
+
+    Returns
+    -------
+    Outline
+        ``outline`` itself.
+
+    Raises
+    ------
+    GISError
+        When ``outline`` is not an :class:`Outline` (a path, most likely).
+    """
+    if isinstance(outline, Outline):
+        return outline
+    if isinstance(outline, (str, PathLike)):
+        raise GISError(
+            f"{where}: got the path {str(outline)!r}, not an outline; read it first with "
+            "gis.read_outline(path)"
+        )
+    raise GISError(
+        f"{where}: {type(outline).__name__} is not a gis.Outline; make one with "
+        "gis.read_outline(path), gis.lake_at(lon, lat) or gis.Outline.from_rings(...)"
+    )
 
 
 def read_outline(path: str | PathLike[str], *, crs: object = None) -> Outline:

@@ -10,7 +10,7 @@ Python ``geographiclib`` gives the same numbers (to 1e-9 m) and is used with
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 import numpy as np
 import pyproj
@@ -19,9 +19,7 @@ from geographiclib.polygonarea import PolygonArea
 
 from ._crs import check_lonlat
 from ._errors import GISError
-
-if TYPE_CHECKING:
-    from .outline import Outline
+from .outline import Outline, check_outline
 
 __all__ = ["Projection", "geodesic_area"]
 
@@ -99,7 +97,9 @@ class Projection:
         Projection
             Centred at ``((lon_min + lon_max) / 2, (lat_min + lat_max) / 2)``.
         """
-        lon_min, lat_min, lon_max, lat_max = outline.bounds
+        lon_min, lat_min, lon_max, lat_max = check_outline(
+            outline, "Projection.for_outline"
+        ).bounds
         return cls(0.5 * (lon_min + lon_max), 0.5 * (lat_min + lat_max), engine=engine)
 
     def forward(self, lon: object, lat: object) -> tuple[np.ndarray, np.ndarray]:
@@ -206,10 +206,15 @@ def geodesic_area(outline: Outline, *, engine: Engine = "proj") -> float:
     -------
     float
         Square metres: the sum over polygons of the exterior's area minus its holes'.
+
+    Raises
+    ------
+    GISError
+        When ``outline`` is not an :class:`Outline`, or ``engine`` is unknown.
     """
     _check_engine(engine)
     total = 0.0
-    for polygon in outline.polygons:
+    for polygon in check_outline(outline, "geodesic_area").polygons:
         total += _ring_area(polygon.exterior, engine)
         total -= sum(_ring_area(h, engine) for h in polygon.holes)
     return total

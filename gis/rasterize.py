@@ -9,7 +9,7 @@ import numpy as np
 
 from ._errors import GISError
 from ._scanline import Crossings
-from .outline import Outline
+from .outline import Outline, check_outline
 from .projection import Projection
 
 __all__ = [
@@ -351,8 +351,10 @@ def rasterize(
     Raises
     ------
     GISError
-        On bad arguments, or a grid that would not fit in memory.
+        On bad arguments (an ``outline`` that is not an :class:`Outline`, say), or a grid
+        that would not fit in memory.
     """
+    outline = check_outline(outline, "rasterize")
     if projection is None:
         projection = Projection.for_outline(outline)
     if not isinstance(supersample, (int, np.integer)) or not 1 <= supersample <= 64:

@@ -332,3 +332,12 @@ def test_polygon_with_a_degenerate_exterior_is_left_out(tmp_path):
     outline = read_outline(write(tmp_path, doc))
     assert len(outline.polygons) == 1 and not outline.holes
     assert outline.bounds == pytest.approx((120.0, 31.0, 120.1, 31.1))
+
+
+def test_a_path_where_an_outline_is_expected():
+    with pytest.raises(GISError, match=r"rasterize: got the path 'lake\.geojson'.*read_outline"):
+        gis.rasterize("lake.geojson", cells=100)
+    with pytest.raises(GISError, match=r"geodesic_area: int is not a gis\.Outline"):
+        geodesic_area(3)
+    with pytest.raises(GISError, match=r"Projection\.for_outline: NoneType is not"):
+        gis.Projection.for_outline(None)

@@ -46,9 +46,14 @@ def synthetic_relief(
     -------
     numpy.ndarray
         float64 (ny, nx): 0 on water, > 0 on land.
+
+    Raises
+    ------
+    GISError
+        When ``spacing`` is not one or two positive numbers.
     """
     solid = np.asarray(solid, bool)
-    dx, dy = (spacing, spacing) if np.isscalar(spacing) else spacing
+    dx, dy = grid_spacing(spacing, "synthetic_relief")
     ny, nx = solid.shape
     if solid.all():
         d = np.full(solid.shape, np.inf)
@@ -118,9 +123,14 @@ def land_heights(
         float64 (ny, nx): land heights above the lake level (at least
         :data:`MIN_LAND_HEIGHT`, so land never sinks under the water surface; land with no
         data takes the nearest land value), 0 on water.
+
+    Raises
+    ------
+    GISError
+        When a DEM cannot be read, or no DEM has data on the grid's land.
     """
     solid = np.asarray(solid, bool)
-    dx, dy = (spacing, spacing) if np.isscalar(spacing) else spacing
+    dx, dy = grid_spacing(spacing, "land_heights")
     ny, nx = solid.shape
     gx, gy = np.meshgrid(origin[0] + dx * np.arange(nx), origin[1] + dy * np.arange(ny))
     lon, lat = projection.inverse(gx, gy)

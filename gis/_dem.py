@@ -1,4 +1,4 @@
-"""Digital elevation models: ESRI ASCII grids and SRTM ``.hgt`` tiles."""
+"""Digital elevation models: ESRI ASCII grids, SRTM ``.hgt`` tiles and GeoTIFFs."""
 
 from __future__ import annotations
 

@@ -172,9 +172,9 @@ def terrain(
 
     The surface has one point per grid point (``x = origin[0] + i dx``, ``y = origin[1] +
     j dy``, as the solver's grid) and ``z = height above lake level * exaggeration``: the
-    water surface is ``z = 0``. Heights come from a DEM when one is given (ESRI ASCII grid
-    or SRTM ``.hgt``; nodata on land filled from the nearest land value), otherwise from
-    :func:`synthetic_relief`.
+    water surface is ``z = 0``. Heights come from a DEM when one is given (ESRI ASCII grid,
+    SRTM ``.hgt`` or GeoTIFF; nodata on land filled from the nearest land value), otherwise
+    from :func:`synthetic_relief`.
 
     Parameters
     ----------
@@ -187,7 +187,7 @@ def terrain(
     projection : Projection, optional
         The grid's projection; needed with ``dem``.
     dem : path, DEM or list of them, optional
-        Elevation data (see :func:`gis._dem.read_dem`).
+        Elevation data (see :func:`gis.read_dem`).
     exaggeration : float
         Vertical exaggeration (default 1).
     lake_level : float, optional

@@ -118,6 +118,10 @@ def test_default_run_writes_consistent_outputs(default_run):
     covered = (final["phi"] <= 0) & (final["solid"] == 0)
     cell = final.spacing[0] * final.spacing[1]
     assert covered.sum() * cell == pytest.approx(rows[-1]["area_m2"], rel=0.05)
+    water = np.count_nonzero(final["solid"] == 0) * cell
+    assert rows[-1]["percent_of_lake"] == pytest.approx(
+        100 * rows[-1]["area_m2"] / water, rel=0.05
+    )
     reader.set_active_time_value(172800)
     np.testing.assert_array_equal(reader.read()[0]["phi"], final["phi"])
     assert not [p for p in out.rglob(".*")]  # no temporary leftovers

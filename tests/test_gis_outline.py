@@ -187,7 +187,13 @@ def test_lake_at_matches_shared_gshhs_file(shared_data):
     ref = read_outline(shared_data / "taihu_outline_gshhs_f.geojson")
     taihu = lake_at(120.2, 31.2)
     assert taihu.n_vertices == ref.n_vertices
-    assert np.abs(np.concatenate(taihu.rings).min(axis=0) - ref.bounds[:2]).max() < 1e-5
+    assert taihu.bounds == pytest.approx(ref.bounds, abs=1e-5)  # the file rounds to 1e-5
+    assert geodesic_area(taihu) == pytest.approx(geodesic_area(ref), rel=1e-5)
+    for ours, theirs in zip(taihu.rings, ref.rings, strict=True):
+        assert len(ours) == len(theirs)
+        assert geodesic_area(Outline(((ours, ()),))) == pytest.approx(
+            geodesic_area(Outline(((theirs, ()),))), rel=1e-4
+        )
 
 
 def test_lake_at_other_lake():

@@ -87,3 +87,29 @@ def test_geotiff_errors(tmp_path):
         read_dem(tmp_path / "plain.tif")
     img = read_image(tmp_path / "plain.tif")
     assert not img.georeferenced
+
+
+def test_ndvi_geotiff_bloom_map_with_the_notebooks_threshold(tmp_path):
+    # a one-band float NDVI GeoTIFF in UTM 51N (50 m pixels, like the GF-1 scene), land as
+    # nodata: the notebook's rule NDVI > -0.025 gives the bloom, a 3 km x 2 km block
+    n, px, x_ul, y_ul = 160, 50.0, 230_000.0, 3_460_000.0
+    rows, cols = np.mgrid[0:n, 0:n]
+    ndvi = np.full((n, n), -0.3, np.float32)
+    block = (cols >= 40) & (cols < 100) & (rows >= 60) & (rows < 100)
+    ndvi[block] = 0.2
+    ndvi[:, :10] = -9999.0  # land
+    write_geotiff(
+        tmp_path / "ndvi.tif", ndvi, scale=(px, px), tie=(x_ul, y_ul), epsg=32651, nodata=-9999
+    )
+    image = read_image(tmp_path / "ndvi.tif")
+    assert image.valid is not None and not image.valid[:, :10].any()
+    import pyproj
+
+    centre = pyproj.Transformer.from_crs(32651, 4326, always_xy=True).transform(
+        x_ul + 70 * px, y_ul - 80 * px
+    )
+    p = gis.Projection(*centre)
+    bloom = gis.read_bloom_map(image, p, (80, 80), 100.0, (-3950.0, -3950.0), threshold=-0.025)
+    assert bloom.sum() * 100.0**2 == pytest.approx(3000 * 2000, rel=0.05)
+    j, i = np.nonzero(bloom)
+    assert (-3950 + 100 * i.mean(), -3950 + 100 * j.mean()) == pytest.approx((0, 0), abs=60)

@@ -24,6 +24,11 @@ Choices, and why:
   It keeps the sub-cell position of the front; it runs only when the mean of
   ``||grad phi| - 1|`` near the front exceeds 0.1, because every reinitialisation rounds
   sharp corners a little.
+- Walls: the paper's rule (zero velocity inside the solid, the wall-normal component
+  mirrored on its boundary points). phi is extended into the solid for the normal, but
+  the transport reads land as clear water, so a shore never emits a patch; a patch
+  pushed onshore is held (slides along the shore, never leaves through it), and
+  interpolation keeps to its side of walls one point thick (straight or diagonal).
 - Kernels are numba ``@njit(cache=True)``: compiled once, then loaded from the cache.
 """
 

@@ -263,13 +263,12 @@ def _bilinear2(ax, ay, x, y):
 
 @njit(cache=True)
 def _water_side(phi, layer, x, y, v):
-    """Clamp ``v``, interpolated at (x, y), to the water corners of its cell on its side.
+    """Clamp ``v``, interpolated at (x, y), to the corners of its cell on its side of walls.
 
-    Next to land the interpolation stencil reaches into the solid, whose extrapolated
-    values come from both sides of a wall one point thick: unclamped, a patch would
-    leak through such a wall. A cell split by a diagonal wall (two opposite solid
-    corners) counts only the water corner on the side of (x, y). A cell without solid
-    corners, or without water ones, leaves ``v`` as it is.
+    Next to land the interpolation stencil reaches across walls one point thick, to the
+    water beyond: unclamped, a patch would leak through. A cell split by a diagonal
+    wall (two opposite solid corners) leaves out the water corner across the wall from
+    (x, y); a cell without solid corners leaves ``v`` as it is.
     """
     ny, nx = phi.shape
     i, fx = _cell(x, nx)
@@ -280,28 +279,27 @@ def _water_side(phi, layer, x, y, v):
     w11 = layer[j + 1, i + 1] == 0
     if w00 and w10 and w01 and w11:
         return v
+    u00 = u10 = u01 = u11 = True
     if w10 and w01 and not (w00 or w11):
-        w10 = fx >= fy
-        w01 = not w10
+        u10 = fx >= fy
+        u01 = not u10
     elif w00 and w11 and not (w10 or w01):
-        w00 = fx + fy <= 1.0
-        w11 = not w00
+        u00 = fx + fy <= 1.0
+        u11 = not u00
     lo = np.inf
     hi = -np.inf
-    if w00:
+    if u00:
         lo = min(lo, phi[j, i])
         hi = max(hi, phi[j, i])
-    if w10:
+    if u10:
         lo = min(lo, phi[j, i + 1])
         hi = max(hi, phi[j, i + 1])
-    if w01:
+    if u01:
         lo = min(lo, phi[j + 1, i])
         hi = max(hi, phi[j + 1, i])
-    if w11:
+    if u11:
         lo = min(lo, phi[j + 1, i + 1])
         hi = max(hi, phi[j + 1, i + 1])
-    if lo > hi:
-        return v
     return min(max(v, lo), hi)
 
 
@@ -330,9 +328,11 @@ def advect(phi, out, ux, uy, vx, vy, layer, shore, tiles, near_solid, dx, dy, dt
     the point came from, and
     ``out[x] = phi(x0)``, interpolated with Catmull-Rom bicubic (``cubic``) or bilinear,
     clamped to +/- ``width``. Splitting so keeps a drifting, growing patch exact however
-    far a step drifts it. A water point next to land that the drift pushes onshore holds
-    its patch: material cannot leave through the shore, so there the value is at most
-    what growth (or die-off) alone would make it.
+    far a step drifts it. Land must hold the mirror of the shore's water points (see
+    :func:`clamp_solid`): it reads as clear water, so a patch drifts off the shore
+    rather than out of it. A water point next to land that the drift pushes onshore
+    holds its patch: there the value is also at most what the drift along the shore
+    (its onshore part dropped) brings, so a held patch slides along the shore.
     """
     ny, nx = phi.shape
     sx = dt / dx
@@ -361,9 +361,16 @@ def advect(phi, out, ux, uy, vx, vy, layer, shore, tiles, near_solid, dx, dy, dt
                                         j - 0.5 * sy * uy[j, i])
                 x0, y0 = _growth_foot(vx, vy, i - sx * mx, j - sy * my, sx, sy)
                 v = _sample(phi, layer, x0, y0, cubic, near)
-                if shore[j, i] != 0 and is_held(shore, dux, duy, d_uniform, j, i):
-                    x0, y0 = _growth_foot(vx, vy, float(i), float(j), sx, sy)
-                    v = min(v, _sample(phi, layer, x0, y0, cubic, near))
+                s = shore[j, i]
+                if s != 0:
+                    # Held where the drift pushes this point onto the land next to it:
+                    # the patch cannot leave through the shore, so what drifts along
+                    # the shore (the onshore part dropped) stays too.
+                    tx = 0.0 if ((s & 1) != 0 and mx > 0.0) or ((s & 2) != 0 and mx < 0.0) else mx
+                    ty = 0.0 if ((s & 4) != 0 and my > 0.0) or ((s & 8) != 0 and my < 0.0) else my
+                    if tx != mx or ty != my:
+                        x0, y0 = _growth_foot(vx, vy, i - sx * tx, j - sy * ty, sx, sy)
+                        v = min(v, _sample(phi, layer, x0, y0, cubic, near))
                 out[j, i] = min(max(v, -width), width)
 
 

@@ -51,9 +51,11 @@ class Simulation:
     phi is interpolated there with Catmull-Rom bicubic (or the paper's bilinear). Solid
     walls follow equations 6-8 (zero velocity inside the solid, the wall-normal component
     mirrored on its boundary points, the tangential one kept); phi is extrapolated into
-    the solid before a step and made positive there after it, so land is never covered,
-    and a water point that the drift pushes onto the shore keeps its patch (it is held
-    there and spreads along the shore with growth instead of vanishing). phi is kept a
+    the solid for the normal, then land is made clear water (positive, the mirror of
+    the shore's water points) for the transport and after it, so land is never covered
+    and never emits a patch; a water point that the drift pushes onto the shore keeps
+    its patch (it is held there, slides along the shore with the drift's tangential
+    part and spreads along it with growth instead of vanishing). phi is kept a
     signed distance by reinitialisation that keeps the front's sub-cell position, and only
     a narrow band of 8 x 8 tiles around the front is touched, so that a step costs what
     the front costs, not the grid; beyond the band phi is clamped to +/- :attr:`width`.
@@ -325,6 +327,9 @@ class Simulation:
                               self._g_uniform,
                               dux, duy, d_uniform, self.width, self._ux, self._uy,
                               self._vx, self._vy)
+            # Transport reads land as clear water (the mirror of the shore's water
+            # points): a patch drifting off the shore leaves it.
+            _kernels.clamp_solid(phi, layer, tiles, self._solid_tiles, self._eps, self.width)
             _kernels.advect(phi, work, self._ux, self._uy, self._vx, self._vy, layer,
                             self._shore, tiles, self._near_solid, dx, dy, dt,
                             self.scheme == "cubic", dux, duy, d_uniform, self.width)

@@ -25,6 +25,8 @@ SCHEMES = ("cubic", "bilinear")
 BAND_CELLS = 5
 #: Most cells that growth moves the front in one step.
 GROWTH_CELLS = 1.0
+#: Bisections that lengthen a step shortened for a drift callable's changing speed.
+BISECTIONS = 4
 #: Reinitialise when the mean of ||grad(phi)| - 1| next to the front exceeds this.
 REINIT_TOL = 0.1
 #: Solid layers into which phi is extrapolated before each step (the stencils' reach).
@@ -260,9 +262,10 @@ class Simulation:
         """Return the CFL-limited step from the current time, at most ``limit`` seconds.
 
         A callable drift is sampled at the start, middle and end of the step, and the step
-        shortened until the Courant number holds at all three. Growth moves the front by at
-        most one cell per step. When nothing moves, the
-        step is ``limit`` (or ``max_dt``, or one hour).
+        shortened until the Courant number holds at all three (then lengthened again by a
+        few bisections, as far as it still holds). Growth moves the front by at most one
+        cell per step. When nothing moves, the step is ``limit`` (or ``max_dt``, or one
+        hour).
 
         Parameters
         ----------
@@ -284,14 +287,29 @@ class Simulation:
         if not np.isfinite(dt):
             speed = self._speed(t)
             dt = self.cfl * self._h / speed if speed > 0 else 3600.0
-        for _ in range(50):
-            speed = max(self._speed(t), self._speed(t + 0.5 * dt), self._speed(t + dt))
-            if speed <= 0:
+        reach = self.cfl * self._h
+
+        def fits(step: float) -> tuple[bool, float]:
+            speed = max(self._speed(t), self._speed(t + 0.5 * step), self._speed(t + step))
+            return step * speed <= reach * (1.0 + 1e-9), speed
+
+        ok, speed = fits(dt)
+        too_long = dt
+        for _ in range(50):  # shorten to what the sampled speeds allow...
+            if ok:
                 break
-            cand = self.cfl * self._h / speed
-            if cand >= dt * (1.0 - 1e-9):
-                break
-            dt = cand
+            too_long = dt
+            dt = reach / speed
+            ok, speed = fits(dt)
+        if ok:
+            for _ in range(BISECTIONS):  # ...then lengthen towards the longest that fits
+                mid = np.sqrt(dt * too_long)  # the bracket may span decades
+                if mid <= dt * (1.0 + 1e-3):
+                    break
+                if fits(mid)[0]:
+                    dt = mid
+                else:
+                    too_long = mid
         return dt
 
     def step(self, dt: float | None = None) -> float:

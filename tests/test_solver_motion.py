@@ -238,3 +238,26 @@ def test_covered_area_is_exact_for_a_straight_front():
     # the segment's end, which moves the crossings there a little.)
     assert sim.covered_area() == pytest.approx(exact, rel=1e-5)
     assert abs(np.count_nonzero(sim.phi <= 0) * 4.0 / exact - 1.0) > 0.01  # counting
+
+
+def test_steps_keep_the_courant_number_of_a_drift_that_speeds_up():
+    # The drift callable is sampled across each step: no step moves the front more than
+    # cfl cells at the fastest sampled speed, nor more than a cell by growth.
+    h, cfl, growth = 2.0, 0.8, 0.05
+    domain = _open_lake(n=64, h=h)
+    phi0 = solver.seeds_to_phi(domain, [(40.0, 64.0, 8.0)])
+
+    def speed(t):
+        return 0.02 * (1.0 + t)
+
+    sim = solver.Simulation(domain, phi0, growth=growth, drift=lambda t: (speed(t), 0.0),
+                            cfl=cfl)
+    times = [0.0]
+    sim.advance(30.0, on_step=lambda s: times.append(s.time))
+    t0, t1 = np.array(times[:-1]), np.array(times[1:])
+    dt = t1 - t0
+    assert np.all(dt * (growth + speed(t1)) <= cfl * h * (1 + 1e-9))
+    assert np.all(dt * growth <= h)
+    assert np.all(dt[:-1] * (growth + speed(t1[:-1])) > 0.7 * cfl * h)  # not needlessly short
+    cx, _, _ = _circle_fit(sim)
+    assert cx == pytest.approx(40.0 + 0.02 * (30.0 + 30.0**2 / 2), abs=0.1 * h)

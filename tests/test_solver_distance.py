@@ -21,8 +21,8 @@ def test_signed_distance_of_a_circle_is_its_distance():
     exact = np.hypot(xx - cx, yy - cy) - r
     h = domain.spacing[0]
     sd = solver.signed_distance(exact <= 0, h)
-    # The mask only knows the circle to within a cell: within a cell everywhere.
-    assert np.abs(sd - exact).max() < h
+    # The mask only knows the circle to within half a cell (its staircase edge): so much.
+    assert np.abs(sd - exact).max() < 0.51 * h
     assert sd[exact < -h].max() < 0 and sd[exact > h].min() > 0
 
 
@@ -35,8 +35,8 @@ def test_signed_distance_has_unit_gradient():
     norm = np.hypot(gx, gy)
     away = (np.abs(exact) > 2 * h) & (np.hypot(xx - 34.0, yy - 3.0) > 2 * h)
     away[:2, :] = away[-2:, :] = away[:, :2] = away[:, -2:] = False
-    assert np.median(np.abs(norm[away] - 1.0)) < 0.02
-    assert np.mean(np.abs(norm[away] - 1.0) < 0.1) > 0.9
+    assert np.median(np.abs(norm[away] - 1.0)) < 0.005
+    assert np.mean(np.abs(norm[away] - 1.0) < 0.1) > 0.98
 
 
 def test_signed_distance_with_anisotropic_spacing():

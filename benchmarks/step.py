@@ -94,15 +94,15 @@ def main(argv: list[str] | None = None) -> None:
     dt = 0.9 * H / (GROWTH + np.hypot(*DRIFT))
     base = best_of(lambda: baseline_step(phi, dt), args.repeat)
     ours, reinits = solver_step_time(1000, args.steps)
-    lin, _ = solver_step_time(1000, args.steps, scheme="bilinear")
+    lin, lin_reinits = solver_step_time(1000, args.steps, scheme="bilinear")
     big, _ = solver_step_time(2000, args.steps)
     reinit = reinit_time(1000)
     print(f"one step, 1000 x 1000 lake with an island, growth and drift (dt = {dt:.0f} s)")
     print(f"  baseline (np.gradient + map_coordinates order=1): {base * 1e3:9.2f} ms")
     print(f"  solver, cubic (default), {reinits} reinits in {5 * args.steps + 4} steps: "
           f"{ours * 1e3:9.3f} ms   speed-up {base / ours:6.1f}x (target >= 30x)")
-    print(f"  solver, bilinear:                                  {lin * 1e3:9.3f} ms   "
-          f"speed-up {base / lin:6.1f}x")
+    print(f"  solver, bilinear, {lin_reinits:2d} reinits (it smears the front):     "
+          f"{lin * 1e3:9.3f} ms   speed-up {base / lin:6.1f}x")
     print(f"  solver, cubic, 2000 x 2000, same patch:            {big * 1e3:9.3f} ms   "
           f"2000^2 / 1000^2 = {big / ours:4.2f}x (target <= 2.5x)")
     print(f"  one reinitialisation of the band, 1000 x 1000:     {reinit * 1e3:9.3f} ms   "

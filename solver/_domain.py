@@ -119,7 +119,18 @@ class Domain:
         return float(np.count_nonzero(~self.solid)) * self.spacing[0] * self.spacing[1]
 
     def index_of(self, x: float, y: float) -> tuple[float, float]:
-        """Return the fractional grid indices (i, j) of the point (x, y) in metres."""
+        """Return the fractional grid indices of a point.
+
+        Parameters
+        ----------
+        x, y : float
+            The point in metres.
+
+        Returns
+        -------
+        i, j : float
+            Its indices along x and y (integers at grid points).
+        """
         return (x - self.origin[0]) / self.spacing[0], (y - self.origin[1]) / self.spacing[1]
 
     def coordinates(self) -> tuple[np.ndarray, np.ndarray]:

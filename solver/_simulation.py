@@ -189,10 +189,8 @@ class Simulation:
         self._near_solid = ndimage.binary_dilation(
             blocks, structure=np.ones((3, 3), dtype=bool), iterations=self._rings
         ).astype(np.uint8) if blocks.any() else self._solid_tiles.copy()
-        del pad
 
-        init = np.clip(arr.astype(self.dtype), -self.width, self.width)
-        self.phi[...] = init
+        np.clip(arr, -self.width, self.width, out=self.phi)
         tiles = _band.all_tiles(shape)
         self._flags = np.ones(_band.tile_shape(shape), dtype=np.uint8)
         none = np.zeros((1, 1), dtype=self.dtype)
@@ -427,18 +425,33 @@ class Simulation:
 
         Each grid cell is clipped by the marching-squares interface of its four corner
         values (linear crossings on its edges), as :meth:`front` draws it.
+
+        Returns
+        -------
+        float
+            The covered area in m^2 (exact where phi is linear across a cell).
         """
         dx, dy = self.domain.spacing
         return float(covered_area(self.phi, dx, dy))
 
     def front(self) -> pv.PolyData:
-        """Return the phi = 0 isoline: lines in metres at z = 0."""
+        """Return the phi = 0 isoline.
+
+        Returns
+        -------
+        pyvista.PolyData
+            Lines in metres at z = 0 (no points when nothing is covered).
+        """
         return self.domain.grid.contour([0.0], scalars="phi", method="contour")
 
     def velocity(self) -> tuple[np.ndarray, np.ndarray]:
-        """Return the last step's velocity (ux, uy) in m/s, drift plus growth (new arrays).
+        """Return the last step's velocity, drift plus growth (equation 4, with the walls).
 
-        Valid near the front only (the narrow band); zero elsewhere or stale.
+        Returns
+        -------
+        ux, uy : ndarray (ny, nx)
+            New arrays in m/s, valid near the front only (the narrow band); zero or
+            stale elsewhere.
         """
         return self._ux + self._vx, self._uy + self._vy
 

@@ -27,8 +27,9 @@ Choices, and why:
 - Walls: the paper's rule (zero velocity inside the solid, the wall-normal component
   mirrored on its boundary points). phi is extended into the solid for the normal, but
   the transport reads land as clear water, so a shore never emits a patch; a patch
-  pushed onshore is held (slides along the shore, never leaves through it), and
-  interpolation keeps to its side of walls one point thick (straight or diagonal).
+  pushed onshore is held (slides along the shore, never leaves through it), one drifted
+  offshore leaves it whole, and backtraces and interpolation keep to their side of
+  walls one point thick (straight or diagonal), however long the step.
 - Kernels are numba ``@njit(cache=True)``: compiled once, then loaded from the cache.
 """
 

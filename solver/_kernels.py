@@ -312,6 +312,41 @@ def _growth_foot(vx, vy, x, y, sx, sy):
 
 
 @njit(cache=True)
+def _no_jump(layer, x, y, x0, y0):
+    """Return the foot (x0, y0) of water point (x, y), cut short where the way jumps land.
+
+    With long steps a backtrace can cross a thin wall and take the patch from its far
+    side. Walking the straight way in quarter cells from grid point to nearest grid
+    point, land is met on a solid point, or between two diagonal water points whose
+    two common neighbours are solid (a diagonal wall). A foot in water reached so is
+    moved back to the last point before it; a foot in land is moved to the solid point
+    met, whose value (clear water, see :func:`clamp_solid`) it then takes.
+    """
+    ny, nx = layer.shape
+    n = int(np.ceil(4.0 * max(abs(x0 - x), abs(y0 - y))))
+    if n < 2:
+        return x0, y0
+    pi = min(max(int(x + 0.5), 0), nx - 1)
+    pj = min(max(int(y + 0.5), 0), ny - 1)
+    px, py = x, y
+    for k in range(1, n + 1):
+        qx = x + (x0 - x) * k / n
+        qy = y + (y0 - y) * k / n
+        i = min(max(int(qx + 0.5), 0), nx - 1)
+        j = min(max(int(qy + 0.5), 0), ny - 1)
+        hit = layer[j, i] != 0
+        if not hit and i != pi and j != pj and layer[pj, i] != 0 and layer[j, pi] != 0:
+            hit = True
+            j = pj
+        if hit:
+            fi = min(max(int(x0 + 0.5), 0), nx - 1)
+            fj = min(max(int(y0 + 0.5), 0), ny - 1)
+            return (px, py) if layer[fj, fi] == 0 else (float(i), float(j))
+        pi, pj, px, py = i, j, qx, qy
+    return x0, y0
+
+
+@njit(cache=True)
 def _sample(phi, layer, x, y, cubic, near):
     """Interpolate phi at (x, y), kept to its side of the walls when ``near``."""
     v = _cubic(phi, x, y) if cubic else _bilinear(phi, x, y)
@@ -353,15 +388,29 @@ def advect(phi, out, ux, uy, vx, vy, layer, shore, tiles, near_solid, dx, dy, dt
                             and phi[cj + 1, ci + 1] == p):
                         out[j, i] = p
                         continue
-                if straight:
+                mx = ux[j, i]
+                my = uy[j, i]
+                if not straight:
+                    hx = i - 0.5 * sx * mx
+                    hy = j - 0.5 * sy * my
+                    # (A midpoint in land would read the wall's mirrored velocity.)
+                    if not (near and layer[min(max(int(hy + 0.5), 0), ny - 1),
+                                           min(max(int(hx + 0.5), 0), nx - 1)] != 0):
+                        mx, my = _bilinear2(ux, uy, hx, hy)
+                s = shore[j, i]
+                if s != 0 and (((s & 1) != 0 and ux[j, i] < 0.0)
+                               or ((s & 2) != 0 and ux[j, i] > 0.0)
+                               or ((s & 4) != 0 and uy[j, i] < 0.0)
+                               or ((s & 8) != 0 and uy[j, i] > 0.0)):
+                    # Drift off the land next to it: the water here comes from the
+                    # shore (clear), not from the wall's mirrored velocity, which
+                    # would leave the point standing and its patch streaming off it.
                     mx = ux[j, i]
                     my = uy[j, i]
-                else:
-                    mx, my = _bilinear2(ux, uy, i - 0.5 * sx * ux[j, i],
-                                        j - 0.5 * sy * uy[j, i])
                 x0, y0 = _growth_foot(vx, vy, i - sx * mx, j - sy * my, sx, sy)
+                if near:
+                    x0, y0 = _no_jump(layer, float(i), float(j), x0, y0)
                 v = _sample(phi, layer, x0, y0, cubic, near)
-                s = shore[j, i]
                 if s != 0:
                     # Held where the drift pushes this point onto the land next to it:
                     # the patch cannot leave through the shore, so what drifts along
@@ -370,6 +419,7 @@ def advect(phi, out, ux, uy, vx, vy, layer, shore, tiles, near_solid, dx, dy, dt
                     ty = 0.0 if ((s & 4) != 0 and my > 0.0) or ((s & 8) != 0 and my < 0.0) else my
                     if tx != mx or ty != my:
                         x0, y0 = _growth_foot(vx, vy, i - sx * tx, j - sy * ty, sx, sy)
+                        x0, y0 = _no_jump(layer, float(i), float(j), x0, y0)
                         v = min(v, _sample(phi, layer, x0, y0, cubic, near))
                 out[j, i] = min(max(v, -width), width)
 

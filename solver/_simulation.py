@@ -55,9 +55,12 @@ class Simulation:
     mirrored on its boundary points, the tangential one kept); phi is extrapolated into
     the solid for the normal, then land is made clear water (positive, the mirror of
     the shore's water points) for the transport and after it, so land is never covered
-    and never emits a patch; a water point that the drift pushes onto the shore keeps
-    its patch (it is held there, slides along the shore with the drift's tangential
-    part and spreads along it with growth instead of vanishing). phi is kept a
+    and never emits a patch; a shore point that the drift pulls off the land takes its
+    own drift (not the wall's mirrored one), so a patch leaves the shore whole; a
+    water point that the drift pushes onto the shore keeps its patch (it is held there,
+    slides along the shore with the drift's tangential part and spreads along it with
+    growth instead of vanishing). Backtraces and their stencils keep to their side of
+    walls one point thick, straight or diagonal, at any Courant number. phi is kept a
     signed distance by reinitialisation that keeps the front's sub-cell position, and only
     a narrow band of 8 x 8 tiles around the front is touched, so that a step costs what
     the front costs, not the grid; beyond the band phi is clamped to +/- :attr:`width`.

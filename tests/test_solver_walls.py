@@ -116,10 +116,12 @@ def test_wall_velocity_is_the_papers_boundary_condition():
     assert ux[top, 75] == pytest.approx(0.7)
 
 
+@pytest.mark.parametrize("cfl", [0.9, 4.0])
 @pytest.mark.parametrize("wall", ["straight", "diagonal"])
-def test_a_patch_does_not_leak_through_a_wall_one_point_thick(wall):
+def test_a_patch_does_not_leak_through_a_wall_one_point_thick(wall, cfl):
     # Regression: the stencils reached across thin walls, whose extrapolated values mix
-    # both sides, and the patch came out on the far side.
+    # both sides, and the patch came out on the far side; with long steps the backtrace
+    # also jumped a diagonal wall between its points.
     n = 80
     j, i = np.mgrid[0:n, 0:n]
     solid = (i == 40) if wall == "straight" else (i == j)
@@ -128,7 +130,7 @@ def test_a_patch_does_not_leak_through_a_wall_one_point_thick(wall):
     centre = (30.0, 40.0) if wall == "straight" else (25.0, 50.0)
     drift = (1.0, 0.3) if wall == "straight" else (0.7, -0.7)
     phi0 = solver.seeds_to_phi(domain, [(*centre, 6.0)])
-    sim = solver.Simulation(domain, phi0, growth=0.1, drift=drift)
+    sim = solver.Simulation(domain, phi0, growth=0.1, drift=drift, cfl=cfl)
     lowest = []
     sim.advance(80.0, on_step=lambda s: lowest.append(s.phi[solid].min()))
     assert min(lowest) > 0.0
@@ -180,3 +182,22 @@ def test_a_turning_drift_in_a_round_lake_creates_no_patch():
     sim.advance(300.0, on_step=watch)
     assert max(areas) < 1.01 * a0
     assert min(lowest) > 0.0
+
+
+@pytest.mark.parametrize("cfl", [0.9, 4.0])
+def test_offshore_drift_takes_a_patch_off_the_shore_whole(cfl):
+    # Regression: with the wall's mirrored velocity the shore points stood still under
+    # offshore drift and the patch streamed off them (its area more than doubled).
+    n = 60
+    solid = np.zeros((n, n), dtype=bool)
+    solid[:, 40:] = True  # land on the east; the shore is at x = 39.5
+    domain = solver.Domain(solid, 1.0)
+    sim = solver.Simulation(domain, solver.seeds_to_phi(domain, [(36.0, 30.0, 5.0)]),
+                            drift=(-1.0, 0.0), cfl=cfl)
+    a0 = sim.covered_area()  # the disc, cut by the shore
+    sim.advance(15.0)
+    assert sim.covered_area() == pytest.approx(a0, rel=0.02)
+    assert not (sim.phi[:, 30:] <= 0).any()
+    x = sim.front().points[:, 0]
+    assert x.min() == pytest.approx(36.0 - 5.0 - 15.0, abs=0.25)
+    assert x.max() == pytest.approx(39.5 - 15.0, abs=0.75)

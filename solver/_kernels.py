@@ -355,7 +355,7 @@ def _sample(phi, layer, x, y, cubic, near):
 
 @njit(cache=True, parallel=PARALLEL)
 def advect(phi, out, ux, uy, vx, vy, layer, shore, tiles, near_solid, dx, dy, dt, cubic,
-           dux, duy, d_uniform, width):
+           d_uniform, width):
     """Semi-Lagrangian step (equation 5): drift backtrace, then growth, both midpoint (RK2).
 
     ``x1 = x - dt * u(x - dt/2 * u(x))`` with the drift u, then
@@ -365,9 +365,12 @@ def advect(phi, out, ux, uy, vx, vy, layer, shore, tiles, near_solid, dx, dy, dt
     clamped to +/- ``width``. Splitting so keeps a drifting, growing patch exact however
     far a step drifts it. Land must hold the mirror of the shore's water points (see
     :func:`clamp_solid`): it reads as clear water, so a patch drifts off the shore
-    rather than out of it. A water point next to land that the drift pushes onshore
+    rather than out of it; a shore point that the drift pulls off the land traces back
+    with its own drift. A water point next to land that the drift pushes onshore
     holds its patch: there the value is also at most what the drift along the shore
-    (its onshore part dropped) brings, so a held patch slides along the shore.
+    (its onshore part dropped) brings, so a held patch slides along the shore. Near
+    land, feet do not jump walls (:func:`_no_jump`) and stencils keep to their side
+    (:func:`_water_side`).
     """
     ny, nx = phi.shape
     sx = dt / dx

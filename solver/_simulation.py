@@ -351,7 +351,7 @@ class Simulation:
             _kernels.clamp_solid(phi, layer, tiles, self._solid_tiles, self._eps, self.width)
             _kernels.advect(phi, work, self._ux, self._uy, self._vx, self._vy, layer,
                             self._shore, tiles, self._near_solid, dx, dy, dt,
-                            self.scheme == "cubic", dux, duy, d_uniform, self.width)
+                            self.scheme == "cubic", d_uniform, self.width)
             _kernels.copy_tiles(work, phi, tiles)
             if self.reinit_every and (self.steps + 1) % self.reinit_every == 0:
                 err = _kernels.gradient_error(phi, tiles, dx, dy, 2.0 * self._h)

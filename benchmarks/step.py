@@ -101,8 +101,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"  baseline (np.gradient + map_coordinates order=1): {base * 1e3:9.2f} ms")
     print(f"  solver, cubic (default), {reinits} reinits in {5 * args.steps + 4} steps: "
           f"{ours * 1e3:9.3f} ms   speed-up {base / ours:6.1f}x (target >= 30x)")
-    print(f"  solver, bilinear, {lin_reinits} reinits:                           "
-          f"{lin * 1e3:9.3f} ms   speed-up {base / lin:6.1f}x")
+    label = f"solver, bilinear, {lin_reinits} reinits:"
+    print(f"  {label:<51}{lin * 1e3:9.3f} ms   speed-up {base / lin:6.1f}x")
     print(f"  solver, cubic, 2000 x 2000, same patch:            {big * 1e3:9.3f} ms   "
           f"2000^2 / 1000^2 = {big / ours:4.2f}x (target <= 2.5x)")
     print(f"  one reinitialisation of the band, 1000 x 1000:     {reinit * 1e3:9.3f} ms   "

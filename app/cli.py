@@ -63,7 +63,11 @@ def _add_options(p: argparse.ArgumentParser) -> None:
         help="scenario file (default: the built-in Taihu scenario)",
     )
     p.add_argument(
-        "--out", type=Path, metavar="DIR", help=f"output folder (default: ./{DEFAULT_OUT}/)"
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help=f"output folder (default: ./{DEFAULT_OUT}/); for view, where 's' saves "
+        "screenshots (default: the current folder)",
     )
     lake = p.add_mutually_exclusive_group()
     lake.add_argument(
@@ -219,7 +223,7 @@ def _view(args: argparse.Namespace) -> int:
     from app.viewer import check_display, view
 
     check_display()  # before the case is built, so that the error comes at once
-    view(build_case(scenario_from_args(args)))
+    view(build_case(scenario_from_args(args)), screenshot_dir=args.out)
     return 0
 
 

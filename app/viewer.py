@@ -352,6 +352,7 @@ class Viewer:
         """Save the window's picture as a PNG in :attr:`screenshot_dir`; return its path."""
         when = self.case.start + timedelta(seconds=float(self.player.state()[1]))
         stem = f"bloomfront-{_slug(self.case.name)}-{when:%Y%m%d-%H%M}"
+        self.screenshot_dir.mkdir(parents=True, exist_ok=True)
         path = self.screenshot_dir / f"{stem}.png"
         n = 1
         while path.exists():
@@ -434,13 +435,16 @@ def check_display() -> None:
     )
 
 
-def view(case: Case) -> None:
+def view(case: Case, *, screenshot_dir: str | Path | None = None) -> None:
     """Open the interactive viewer on ``case`` and return when its window is closed.
 
     Parameters
     ----------
     case : Case
         What to show; its simulation is advanced as the user moves forward in time.
+    screenshot_dir : str or pathlib.Path, optional
+        Where the ``s`` key saves screenshots (created when needed); by default the
+        current folder.
 
     Raises
     ------
@@ -448,4 +452,4 @@ def view(case: Case) -> None:
         When there is no display to open a window on (checked before any window opens).
     """
     check_display()
-    Viewer(case).show()
+    Viewer(case, screenshot_dir=screenshot_dir).show()

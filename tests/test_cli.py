@@ -382,12 +382,15 @@ def test_view_hands_the_case_to_the_viewer(monkeypatch, tmp_path):
     seen = []
     monkeypatch.setenv("DISPLAY", ":99")
     monkeypatch.setattr(app.viewer, "_x_display_opens", lambda name: True)
-    monkeypatch.setattr(app.viewer, "view", seen.append)
+    monkeypatch.setattr(app.viewer, "view", lambda case, **kw: seen.append((case, kw)))
     lake = square_lake(tmp_path / "square.geojson")
-    assert main(["view", "--lake", str(lake), "--cells", "32", "--duration", "1 h"]) == 0
-    (case,) = seen
+    shots = tmp_path / "shots"
+    argv = ["view", "--lake", str(lake), "--cells", "32", "--duration", "1 h", "--out", str(shots)]
+    assert main(argv) == 0
+    ((case, kw),) = seen
     assert case.output_times[-1] == 3600
     assert case.simulation.time == 0
+    assert kw == {"screenshot_dir": shots}
 
 
 # -- bad input: one line, non-zero, nothing written ----------------------------------------

@@ -179,3 +179,14 @@ def test_camera_keys(viewer):
 
 def test_every_key_is_documented():
     assert set(KEYS) == {"space", "Right", "Left", "Home", "End", "t", "o", "s"}
+
+
+def test_s_creates_the_screenshot_folder(tmp_path, capsys):
+    shots = tmp_path / "new" / "shots"
+    v = Viewer(make_case(), off_screen=True, screenshot_dir=shots)
+    try:
+        v.press("s")
+    finally:
+        v.close()
+    (path,) = shots.glob("*.png")
+    assert capsys.readouterr().out.strip() == f"screenshot saved to {path}"

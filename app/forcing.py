@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import csv
 import re
-import warnings
 import zipfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -22,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
+import gis
 from app import units
 from app.errors import ScenarioError
 
@@ -268,32 +268,16 @@ class LonLatGrid:
 
 
 def _read_asc(path: Path) -> LonLatGrid:
-    header: dict[str, float] = {}
-    with path.open(encoding="utf-8") as handle:
-        for _ in range(6):
-            pos = handle.tell()
-            parts = handle.readline().split()
-            if len(parts) != 2 or parts[0][0].isdigit() or parts[0][0] in "-+.":
-                handle.seek(pos)
-                break
-            header[parts[0].lower()] = float(parts[1])
-        try:
-            nx, ny, cell = int(header["ncols"]), int(header["nrows"]), header["cellsize"]
-        except KeyError as missing:
-            raise ScenarioError(f"{path}: ESRI ASCII grid without {missing.args[0]}") from None
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)  # no values: reported below
-            data = np.loadtxt(handle, ndmin=2)
-    if data.shape != (ny, nx):
-        raise ScenarioError(f"{path}: {data.shape[0]}x{data.shape[1]} values, header {ny}x{nx}")
-    if "xllcenter" in header:
-        x0, y0 = header["xllcenter"], header["yllcenter"]
-    else:
-        x0, y0 = header["xllcorner"] + cell / 2, header["yllcorner"] + cell / 2
-    data = data[::-1].astype(float)  # first row is north
-    if "nodata_value" in header:
-        data[data == header["nodata_value"]] = np.nan
-    return LonLatGrid(x0 + cell * np.arange(nx), y0 + cell * np.arange(ny), {"value": data})
+    # gis reads ESRI ASCII grids (header, NODATA, north-first rows); here it must be lon/lat
+    raster = gis.read_dem(path)
+    if not raster.crs.is_geographic:
+        raise ScenarioError(
+            f"{path}: the grid is in {raster.crs.name}; give it in lon/lat degrees (WGS84)"
+        )
+    ny, nx = raster.values.shape
+    lon = raster.x0 + raster.dx * np.arange(nx)
+    lat = raster.y0 + raster.dy * np.arange(ny)
+    return LonLatGrid(lon, lat, {"value": raster.values})
 
 
 def _read_npz(path: Path) -> LonLatGrid:
@@ -345,9 +329,11 @@ def read_lonlat_grid(path: str | Path) -> LonLatGrid:
             grid = _read_npz(path)
         else:
             raise ScenarioError(f"{path}: unknown grid format; use .asc or .npz")
+    except ScenarioError:
+        raise
+    except gis.GISError as error:  # already names the file and the fix
+        raise ScenarioError(str(error)) from None
     except (OSError, ValueError) as error:
-        if isinstance(error, ScenarioError):
-            raise
         raise ScenarioError(f"cannot read grid file {str(path)!r}: {error}") from None
     for axis in (grid.lon, grid.lat):
         if axis.size < 2 or np.any(np.diff(axis) <= 0):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import warnings
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -114,7 +115,9 @@ def _read_ascii(path: Path) -> DEM:
             "a grid (needs 2 or more columns and rows and a positive cellsize); fix the header"
         )
     try:
-        values = np.loadtxt(path, skiprows=skip, dtype=np.float64, ndmin=2)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # no numbers: the shape check says so
+            values = np.loadtxt(path, skiprows=skip, dtype=np.float64, ndmin=2)
     except ValueError as exc:
         raise GISError(
             f"{path}: the grid's numbers cannot be read ({exc}); after the header, each of "

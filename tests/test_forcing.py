@@ -139,7 +139,7 @@ def test_grid_errors(tmp_path, name, payload, match):
 
 def test_grid_files_that_are_not_grids(tmp_path):
     (tmp_path / "empty.asc").write_text("ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n")
-    with pytest.raises(ScenarioError, match=r"empty.asc: 0x1 values, header 2x2"):
+    with pytest.raises(ScenarioError, match=r"empty.asc: the header says 2 x 2 values"):
         forcing.read_lonlat_grid(tmp_path / "empty.asc")  # and no numpy warning
     (tmp_path / "text.npz").write_text("not a zip")
     with pytest.raises(ScenarioError, match=r"text.npz: not a NumPy .npz file"):
@@ -163,3 +163,15 @@ def test_station_compass_points_and_calm_rows(tmp_path):
     series = forcing.read_station_csv(path)
     np.testing.assert_allclose(series.direction, [45.0, 202.5])
     assert forcing.COMPASS["W"] == 270.0
+
+
+def test_asc_grid_in_projected_metres_is_refused(tmp_path):
+    import pyproj
+
+    path = tmp_path / "utm.asc"
+    path.write_text(
+        "ncols 2\nnrows 2\nxllcenter 200000\nyllcenter 3400000\ncellsize 1000\n1 2\n3 4\n"
+    )
+    path.with_suffix(".prj").write_text(pyproj.CRS.from_epsg(32651).to_wkt(version="WKT1_ESRI"))
+    with pytest.raises(ScenarioError, match=r"utm.asc: the grid is in .*51N.*lon/lat degrees"):
+        forcing.read_lonlat_grid(path)

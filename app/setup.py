@@ -135,13 +135,12 @@ def _check_seed(
     name: str, x: float, y: float, domain: solver.Domain, projection: gis.Projection
 ) -> None:
     """Raise when the seed ``name`` at (x, y) is off the grid or on land."""
-    ny, nx = domain.shape
-    fi, fj = domain.index_of(x, y)
-    if not (0 <= fi <= nx - 1 and 0 <= fj <= ny - 1):
+    point = domain.nearest_point(x, y)
+    if point is None:
         raise ScenarioError(f"{name} is outside the lake's grid; move it onto the lake")
-    i, j = int(round(fi)), int(round(fj))
-    if not domain.solid[j, i]:
+    if not domain.solid[point]:
         return
+    j, i = point
     _, (jj, ii) = ndimage.distance_transform_edt(domain.solid, return_indices=True)
     wx, wy = domain.coordinates()[0][ii[j, i]], domain.coordinates()[1][jj[j, i]]
     lon, lat = projection.inverse(wx, wy)

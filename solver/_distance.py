@@ -98,17 +98,16 @@ def seeds_to_phi(
     if not np.isfinite(arr).all():
         raise SolverError(f"seeds must be finite, got {arr.tolist()}")
     x, y = domain.coordinates()
-    ny, nx = domain.shape
     for sx, sy, r in arr:
         if r <= 0:
             raise SolverError(f"seed radius must be > 0 metres, got {r} at ({sx}, {sy})")
-        fi, fj = domain.index_of(sx, sy)
-        if not (0.0 <= fi <= nx - 1 and 0.0 <= fj <= ny - 1):
+        point = domain.nearest_point(sx, sy)
+        if point is None:
             raise SolverError(
                 f"seed ({sx}, {sy}) is outside the domain: x in [{x[0]}, {x[-1]}], "
                 f"y in [{y[0]}, {y[-1]}] metres"
             )
-        if domain.solid[int(round(fj)), int(round(fi))]:
+        if domain.solid[point]:
             raise SolverError(f"seed ({sx}, {sy}) is on land: move it onto the water")
     dt = np.dtype(dtype)
     if dt not in (np.dtype(np.float32), np.dtype(np.float64)):

@@ -133,6 +133,27 @@ class Domain:
         """
         return (x - self.origin[0]) / self.spacing[0], (y - self.origin[1]) / self.spacing[1]
 
+    def nearest_point(self, x: float, y: float) -> tuple[int, int] | None:
+        """Return the grid point ``(j, i)`` nearest to a point, or None off the grid.
+
+        This is the point whose land or water a seed at (x, y) takes.
+
+        Parameters
+        ----------
+        x, y : float
+            The point in metres.
+
+        Returns
+        -------
+        tuple of int or None
+            ``(j, i)``, or None when the point lies outside the grid.
+        """
+        fi, fj = self.index_of(x, y)
+        ny, nx = self.shape
+        if not (0.0 <= fi <= nx - 1 and 0.0 <= fj <= ny - 1):
+            return None
+        return int(round(fj)), int(round(fi))
+
     def coordinates(self) -> tuple[np.ndarray, np.ndarray]:
         """Return the x (nx,) and y (ny,) coordinates of the grid points in metres."""
         ny, nx = self.shape

@@ -163,3 +163,12 @@ def test_reinitialize_bad_input():
         solver.reinitialize(np.zeros(5), 1.0)
     with pytest.raises(SolverError, match="width must be > 0 cells"):
         solver.reinitialize(np.zeros((5, 5)), 1.0, width=0.0)
+
+
+def test_nearest_point_is_the_point_a_seed_takes():
+    domain = solver.Domain(np.zeros((4, 5), dtype=bool), spacing=(10.0, 20.0), origin=(100.0, 0.0))
+    assert domain.nearest_point(100.0, 0.0) == (0, 0)
+    assert domain.nearest_point(114.9, 29.0) == (1, 1)
+    assert domain.nearest_point(140.0, 60.0) == (3, 4)
+    assert domain.nearest_point(99.0, 0.0) is None
+    assert domain.nearest_point(100.0, 61.0) is None

@@ -38,6 +38,12 @@ class Case:
         Land surface around the lake, in the grid's metres (z up, water level at z = 0).
     render : app.scenario.RenderSpec
         Drawing options.
+    seed_map_cleaning : dict or None
+        What cleaning the observed bloom map did, when the start came from one:
+        ``min_patch_m``, ``work_spacing_m``, ``map_km2``, ``cleaned_km2``, ``removed_km2``
+        and ``added_km2``.
+    notes : tuple of str
+        One-line notes on how the case was built, which the command line prints.
     """
 
     name: str
@@ -48,6 +54,8 @@ class Case:
     start: datetime
     terrain: pv.DataSet | None = None
     render: RenderSpec = field(default_factory=RenderSpec)
+    seed_map_cleaning: dict[str, float] | None = None
+    notes: tuple[str, ...] = ()
 
     @property
     def domain(self) -> solver.Domain:

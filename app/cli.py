@@ -215,6 +215,8 @@ def _run(args: argparse.Namespace) -> int:
             "choose a folder you can write to"
         ) from None
     print(_summary(result, out))
+    for note in case.notes:
+        print(f"bloomfront: {note}")
     return 0
 
 

@@ -18,12 +18,14 @@ from app import forcing, units
 from app.case import Case
 from app.errors import ScenarioError
 from app.scenario import DEFAULT_START, Scenario
+from gis.bloom import BloomStart, read_bloom_phi
 
 __all__ = [
     "auto_seed",
     "build_case",
     "grid_lonlat",
     "initial_phi",
+    "initial_start",
     "lake_grid",
     "make_drift",
     "make_growth",
@@ -170,12 +172,47 @@ def initial_phi(
     numpy.ndarray
         phi0 (ny, nx) in metres.
 
+    See Also
+    --------
+    initial_start : the same, with what cleaning the bloom map did.
+
     Raises
     ------
     ScenarioError
         When a seed is outside the grid or on land (naming the nearest water), or the bloom
         map covers no water.
     """
+    return initial_start(scenario, domain, projection)[0]
+
+
+def initial_start(
+    scenario: Scenario, domain: solver.Domain, projection: gis.Projection
+) -> tuple[np.ndarray, BloomStart | None]:
+    """Return the initial level set and, with a ``seed_map``, what its cleaning did.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``seeds`` and ``seed_map``.
+    domain : solver.Domain
+        The grid.
+    projection : gis.Projection
+        Lon/lat to the grid's metres.
+
+    Returns
+    -------
+    phi : numpy.ndarray
+        phi0 (ny, nx) in metres, as :func:`initial_phi`.
+    bloom : gis.bloom.BloomStart or None
+        The bloom map's start and the areas its cleaning removed and added; None without
+        a ``seed_map``.
+
+    Raises
+    ------
+    ScenarioError
+        As :func:`initial_phi`.
+    """
+    bloom = None
     phi = np.full(domain.shape, np.inf)
     if scenario.seeds:
         lon = np.array([s.lon for s in scenario.seeds])
@@ -190,10 +227,11 @@ def initial_phi(
         ]
         phi = np.minimum(phi, solver.seeds_to_phi(domain, discs))
     if scenario.seed_map is not None:
-        phi = np.minimum(phi, _map_phi(scenario, domain, projection))
+        bloom = _map_start(scenario, domain, projection)
+        phi = np.minimum(phi, bloom.phi)
     if not scenario.seeds and scenario.seed_map is None:
         phi = solver.seeds_to_phi(domain, [auto_seed(domain)])
-    return phi
+    return phi, bloom
 
 
 def auto_seed(domain: solver.Domain) -> tuple[float, float, float]:
@@ -217,31 +255,53 @@ def auto_seed(domain: solver.Domain) -> tuple[float, float, float]:
     return float(x[i]), float(y[j]), radius
 
 
-def _map_phi(scenario: Scenario, domain: solver.Domain, projection: gis.Projection) -> np.ndarray:
-    """Return the signed distance to the bloom of an observed bloom map, on the grid."""
-    from gis.bloom import read_bloom_map
-
+def _map_start(
+    scenario: Scenario, domain: solver.Domain, projection: gis.Projection
+) -> BloomStart:
+    """Return the cleaned observed bloom map's signed distance on the grid (and its areas)."""
     spec = scenario.seed_map
     if not spec.file.is_file():
         raise ScenarioError(f"bloom map file {str(spec.file)!r} not found")
-    mask = read_bloom_map(
+    start = read_bloom_phi(
         spec.file,
         projection,
         domain.shape,
         domain.spacing,
         domain.origin,
+        min_patch=spec.min_patch,
         threshold=spec.threshold,
         colormap=None if spec.colormap.lower() == "none" else spec.colormap,
         crs=spec.crs,
         world_file=spec.world_file,
         solid=domain.solid,
     )
-    if not mask.any():
+    if not (start.phi <= 0).any():
+        hint = (
+            f"; the cleaning at seed_map.min_patch = {units.format_length(spec.min_patch)} "
+            f"removed all {start.map_area_m2 / 1e6:.3g} km^2 of it, give a smaller min_patch"
+            if start.map_area_m2 > 0 and start.area_m2 == 0
+            else ""
+        )
         raise ScenarioError(
-            f"{spec.file}: the bloom map covers no water of the lake's grid; check its "
+            f"{spec.file}: the bloom map covers no water of the lake's grid{hint}; check its "
             "world file and crs, or lower seed_map.threshold"
         )
-    return solver.signed_distance(mask, domain.spacing)
+    return start
+
+
+def _cleaning_note(bloom: BloomStart) -> str:
+    """One line on what cleaning the bloom map did."""
+    if bloom.min_patch == 0:
+        return (
+            f"seed_map: not cleaned (min_patch 0 m); the map covers "
+            f"{bloom.map_area_m2 / 1e6:.1f} km^2"
+        )
+    return (
+        f"seed_map: cleaned at min_patch {units.format_length(bloom.min_patch)} on a "
+        f"{bloom.work_spacing[0]:.0f} m grid: removed {bloom.removed_m2 / 1e6:.1f} km^2 "
+        f"(patches and spurs narrower), added {bloom.added_m2 / 1e6:.1f} km^2 (gaps closed); "
+        f"{bloom.map_area_m2 / 1e6:.1f} -> {bloom.area_m2 / 1e6:.1f} km^2"
+    )
 
 
 def make_growth(
@@ -417,7 +477,7 @@ def build_case(scenario: Scenario) -> Case:
     """
     domain, projection, lake_name = lake_grid(scenario)
     start = start_time(scenario)
-    phi0 = initial_phi(scenario, domain, projection)
+    phi0, bloom = initial_start(scenario, domain, projection)
     drift = make_drift(scenario, domain, projection, start)
     settings = {**scenario.solver.kwargs(), **_max_dt(scenario, drift)}
     growth = make_growth(scenario, domain, projection)
@@ -434,4 +494,15 @@ def build_case(scenario: Scenario) -> Case:
         start=start,
         terrain=make_terrain(scenario, domain, projection),
         render=scenario.render,
+        seed_map_cleaning=None
+        if bloom is None
+        else {
+            "min_patch_m": bloom.min_patch,
+            "work_spacing_m": bloom.work_spacing[0],
+            "map_km2": bloom.map_area_m2 / 1e6,
+            "cleaned_km2": bloom.area_m2 / 1e6,
+            "removed_km2": bloom.removed_m2 / 1e6,
+            "added_km2": bloom.added_m2 / 1e6,
+        },
+        notes=() if bloom is None else (_cleaning_note(bloom),),
     )

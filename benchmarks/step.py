@@ -8,13 +8,28 @@ Timings are the best of several runs (the machine may be shared). It prints, fro
 the baseline step (np.gradient for the normal plus
 scipy.ndimage.map_coordinates(order=1) for the backtrace), the solver's step on the same
 lake (with island, growth and drift; periodic reinitialisation amortised), their ratio, and
-the cost of the same patch on a 2000 x 2000 grid over the 1000 x 1000 one.
+the cost of the same patch on a 2000 x 2000 grid over the 1000 x 1000 one. Then:
+
+- the observed-map front of examples/taihu_bloom_map.toml at 1000 cells (lake grid and
+  starting phi built by the app's own code, its growth of 15 m/h, default walls): the
+  median step against the same baseline on the same phi (target >= 8x), with the same
+  case under ``walls="paper"`` and the congestion's share of the step;
+- a held patch of ~70,000 cells at 1000^2 (a half disc of radius 210 cells pressed
+  against a straight wall of land by a uniform onshore drift of 6 cm/s): the median step
+  with ``walls="congestion"`` over the same step with ``walls="paper"`` (target <= 5x),
+  and what the congestion projection did inside those steps (its CongestionStats).
+
+It also prints the numba ``prange`` flags ``solver._kernels.PARALLEL`` and
+``solver._bspline.PARALLEL`` as the solver has them (this script does not change them).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import importlib
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
@@ -25,6 +40,8 @@ H = 50.0  # metres per cell
 GROWTH = 0.02  # m/s, the paper's |u_n|
 DRIFT = (0.001, 0.0005)  # m/s, the paper's |u_a| order
 SEEDS = [(-8000.0, 3000.0, 1500.0), (5000.0, -6000.0, 2500.0), (9000.0, 9000.0, 1000.0)]
+TAIHU_MAP = Path(__file__).resolve().parents[1] / "examples" / "taihu_bloom_map.toml"
+ONSHORE = 0.06  # m/s, the held patch's drift towards the wall
 
 
 def lake(n: int) -> tuple[solver.Domain, np.ndarray]:
@@ -38,16 +55,122 @@ def lake(n: int) -> tuple[solver.Domain, np.ndarray]:
     return domain, solver.seeds_to_phi(domain, SEEDS)
 
 
-def baseline_step(phi: np.ndarray, dt: float) -> np.ndarray:
+def baseline_step(
+    phi: np.ndarray,
+    dt: float,
+    h: float = H,
+    growth: float = GROWTH,
+    drift: tuple[float, float] = DRIFT,
+) -> np.ndarray:
     """The plain step: normal by np.gradient, bilinear backtrace by map_coordinates."""
-    gy, gx = np.gradient(phi, H)
+    gy, gx = np.gradient(phi, h)
     norm = np.hypot(gx, gy)
     norm[norm == 0] = 1.0
-    ux = GROWTH * gx / norm + DRIFT[0]
-    uy = GROWTH * gy / norm + DRIFT[1]
+    ux = growth * gx / norm + drift[0]
+    uy = growth * gy / norm + drift[1]
     j, i = np.indices(phi.shape, dtype=float)
-    coords = np.stack([j - dt * uy / H, i - dt * ux / H])
+    coords = np.stack([j - dt * uy / h, i - dt * ux / h])
     return ndimage.map_coordinates(phi, coords, order=1, mode="nearest")
+
+
+def taihu_map(cells: int) -> tuple[solver.Domain, np.ndarray, float]:
+    """Taihu's grid, the observed map's starting phi and its growth, by the app's own code."""
+    from app import scenario, setup
+
+    case = scenario.load_scenario(TAIHU_MAP)
+    case = case.replace(grid=dataclasses.replace(case.grid, cells=cells))
+    domain, projection, _ = setup.lake_grid(case)
+    phi0 = setup.initial_phi(case, domain, projection)
+    growth = setup.make_growth(case, domain, projection)  # 15 m/h, in m/s
+    return domain, phi0, float(growth)
+
+
+def held_patch(n: int, radius: float) -> tuple[solver.Domain, np.ndarray]:
+    """A half disc of ``radius`` cells on an n x n grid, centred on a straight wall of land."""
+    wall = int(0.7 * n)  # land from this column on
+    solid = np.zeros((n, n), dtype=bool)
+    solid[:, wall:] = True
+    c = (n - 1) / 2.0
+    domain = solver.Domain(solid, H, origin=(-c * H, -c * H))
+    x, y = domain.coordinates()
+    xx, yy = np.meshgrid(x, y)
+    x_wall = 0.5 * (x[wall - 1] + x[wall])  # the wall face
+    return domain, np.hypot(xx - x_wall, yy) - radius * H
+
+
+def median_of(fn, repeat: int) -> float:
+    """Return the median wall time of ``fn()`` over ``repeat`` calls."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
+def record_congestion(sim: solver.Simulation) -> list[tuple[float, object]]:
+    """Wrap the simulation's congestion projection; return the list its calls append to.
+
+    Each entry is (wall seconds, CongestionStats) of one ``project`` call made by a step.
+    """
+    calls: list[tuple[float, object]] = []
+    congestion = getattr(sim, "_congestion", None)
+    if congestion is None:
+        return calls
+    project = congestion.project
+
+    def timed(*args, **kwargs):
+        t0 = time.perf_counter()
+        result = project(*args, **kwargs)
+        calls.append((time.perf_counter() - t0, result[-1]))
+        return result
+
+    congestion.project = timed
+    return calls
+
+
+def median_steps(sim: solver.Simulation, warm: int, steps: int) -> tuple[float, float]:
+    """Median wall time of one step over ``steps`` steps after ``warm`` ones; and the dt."""
+    for _ in range(warm):
+        sim.step()
+    times = []
+    dt = 0.0
+    for _ in range(steps):
+        t0 = time.perf_counter()
+        dt = sim.step()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times)), dt
+
+
+def stats_line(calls: list[tuple[float, object]]) -> str:
+    """The median of each CongestionStats field over the calls (amg_setups summed)."""
+    if not calls:
+        return "no congestion call"
+    rows = [dataclasses.asdict(stats) for _, stats in calls]
+    parts = [f"{len(calls)} call{'s' if len(calls) != 1 else ''}"]
+    for key in rows[0]:
+        values = [row[key] for row in rows]
+        if key == "amg_setups":
+            parts.append(f"amg_setups {sum(values)} in all")
+        elif key.endswith("_s"):
+            parts.append(f"{key} {np.median(values) * 1e3:.1f} ms")
+        elif key == "max_p":
+            parts.append(f"max_p {np.median(values):.3g} m^2/s")
+        else:
+            parts.append(f"{key} {np.median(values):.0f}")
+    return ", ".join(parts)
+
+
+def parallel_flags() -> str:
+    """The solver's numba prange flags, as it has them."""
+    flags = []
+    for name in ("solver._kernels", "solver._bspline"):
+        try:
+            value = getattr(importlib.import_module(name), "PARALLEL", "absent")
+        except ImportError:
+            value = "absent"
+        flags.append(f"{name}.PARALLEL = {value}")
+    return ", ".join(flags)
 
 
 def best_of(fn, repeat: int) -> float:
@@ -87,6 +210,10 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20, help="steps per timed run (5 runs)")
     parser.add_argument("--repeat", type=int, default=5, help="baseline repeats")
+    parser.add_argument("--cells", type=int, default=1000, help="cells of the Taihu map case")
+    parser.add_argument("--median", type=int, default=20,
+                        help="timed steps of the Taihu and held-patch cases (median)")
+    parser.add_argument("--warm", type=int, default=4, help="steps before those are timed")
     args = parser.parse_args(argv)
 
     domain, phi0 = lake(1000)
@@ -107,6 +234,75 @@ def main(argv: list[str] | None = None) -> None:
           f"2000^2 / 1000^2 = {big / ours:4.2f}x (target <= 2.5x)")
     print(f"  one reinitialisation of the band, 1000 x 1000:     {reinit * 1e3:9.3f} ms   "
           f"(steps run it only when |grad phi| drifts from 1)")
+
+    taihu_front(args)
+    held_front(args)
+    print(f"numba prange: {parallel_flags()}")
+
+
+def taihu_front(args: argparse.Namespace) -> None:
+    """The observed-map front of Taihu against the baseline on the same phi."""
+    domain, phi0, growth = taihu_map(args.cells)
+    h = min(domain.spacing)
+    sim = solver.Simulation(domain, phi0, growth=growth)
+    calls = record_congestion(sim)
+    for _ in range(args.warm):
+        sim.step()
+    phi = np.array(sim.phi)  # the phi the timed steps start from
+    covered = int(np.count_nonzero((phi <= 0) & ~domain.solid))
+    calls.clear()
+    ours, dt = median_steps(sim, 0, args.median)
+    share = float(np.median([t for t, _ in calls])) if calls else 0.0
+    base = median_of(lambda: baseline_step(phi, dt, h, growth, (0.0, 0.0)), args.repeat)
+    paper = solver.Simulation(domain, phi0, growth=growth, walls="paper")
+    lone, _ = median_steps(paper, args.warm, args.median)
+    ny, nx = domain.shape
+    print(f"observed-map front, {TAIHU_MAP.name} at {args.cells} cells ({ny} x {nx}, "
+          f"{h:.1f} m, growth {growth * 3600:g} m/h, no drift, dt = {dt:.0f} s, "
+          f"{covered} cells covered); medians of {args.median} steps after {args.warm}")
+    print(f"  baseline (np.gradient + map_coordinates order=1): {base * 1e3:9.2f} ms")
+    print(f"  solver, default (walls='congestion'):              {ours * 1e3:9.3f} ms   "
+          f"speed-up {base / ours:6.1f}x (target >= 8x)")
+    print(f"    of which the congestion projection:             {share * 1e3:9.3f} ms   "
+          f"in {len(calls)} of {args.median} steps")
+    print(f"  solver, walls='paper':                             {lone * 1e3:9.3f} ms   "
+          f"speed-up {base / lone:6.1f}x")
+
+
+def held_front(args: argparse.Namespace) -> None:
+    """A patch held against a straight shore: the step with the congestion and without."""
+    domain, phi0 = held_patch(1000, 210.0)
+    covered = int(np.count_nonzero((phi0 <= 0) & ~domain.solid))
+    sim = solver.Simulation(domain, phi0, drift=(ONSHORE, 0.0))
+    calls = record_congestion(sim)
+    for _ in range(args.warm):
+        sim.step()
+    calls.clear()
+    held, dt = median_steps(sim, 0, args.median)
+    share = float(np.median([t for t, _ in calls])) if calls else 0.0
+    line = stats_line(calls)
+    paper = solver.Simulation(domain, phi0, drift=(ONSHORE, 0.0), walls="paper")
+    lone, _ = median_steps(paper, args.warm, args.median)
+    ux = np.full(domain.shape, ONSHORE)
+    uy = np.zeros(domain.shape)
+    dx, dy = domain.spacing
+    cold = None
+    if sim._congestion is not None:  # a fresh projection (AMG built) on the held phi
+        fresh = type(sim._congestion)()
+        t0 = time.perf_counter()
+        _, _, stats = fresh.project(sim.phi, domain.solid, ux, uy, dx, dy)
+        cold = (time.perf_counter() - t0, stats)
+    print(f"held patch, 1000 x 1000, {covered} cells in a half disc of radius 210 cells "
+          f"against a straight wall, onshore drift {ONSHORE * 100:g} cm/s (dt = {dt:.0f} s); "
+          f"medians of {args.median} steps after {args.warm}")
+    print(f"  solver, walls='paper' (no congestion):           {lone * 1e3:9.3f} ms")
+    print(f"  solver, walls='congestion' (default):            {held * 1e3:9.3f} ms   "
+          f"{held / lone:6.1f}x the paper's step (target <= 5x)")
+    print(f"    of which the congestion projection:            {share * 1e3:9.3f} ms   "
+          f"per step ({line})")
+    if cold is not None:
+        print(f"    one cold projection (new Congestion) on the held phi: "
+              f"{cold[0] * 1e3:.1f} ms ({stats_line([cold])})")
 
 
 if __name__ == "__main__":

@@ -10,6 +10,8 @@ bloom, dark blue / purple is clear water, and white is land.
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
 from functools import lru_cache
 from os import PathLike
 from pathlib import Path
@@ -17,14 +19,25 @@ from typing import Any
 
 import cv2
 import numpy as np
+from scipy import ndimage
 
+from ._crs import from_lonlat
 from ._errors import GISError
 from .image import GeoImage, _cells, _grid_points, _sample, patch_average, read_image
 from .outline import read_outline
 from .projection import Projection
-from .rasterize import grid_shape, project_rings, water_fraction
+from .rasterize import grid_shape, grid_spacing, project_rings, water_fraction
 
-__all__ = ["DEFAULT_COLOUR_THRESHOLD", "bloom_index", "bloom_pixels", "read_bloom_map"]
+__all__ = [
+    "DEFAULT_COLOUR_THRESHOLD",
+    "DEFAULT_MIN_PATCH",
+    "BloomStart",
+    "bloom_index",
+    "bloom_pixels",
+    "clean_bloom",
+    "read_bloom_map",
+    "read_bloom_phi",
+]
 
 #: Default cut on the colour-mapped index (0 = the map's low end, 1 = its high end): 0.6 is
 #: where viridis turns from teal to green, so "green to yellow" is bloom.
@@ -107,10 +120,25 @@ def bloom_pixels(
         When ``threshold`` is not a number, the map has no data, or a colour picture has
         no colour of ``colormap``.
     """
+    return _classify(image, threshold, colormap)[0]
+
+
+def _classify(
+    image: Any, threshold: float | None, colormap: str | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return ``(bloom, nodata)`` of a bloom-map image: see :func:`bloom_pixels`.
+
+    ``nodata`` is True where the map says nothing about the water: transparent pixels,
+    NaN in a band, and pixels of a colour-mapped picture that are no colour of the map
+    (white land, labels).
+    """
     pixels = image.pixels if isinstance(image, GeoImage) else np.asarray(image)
     where = image.source if isinstance(image, GeoImage) and image.source else "bloom map"
+    nodata = np.zeros(pixels.shape[:2], dtype=bool)
+    if isinstance(image, GeoImage) and image.valid is not None:
+        nodata |= ~np.asarray(image.valid, dtype=bool)
     if pixels.dtype == bool and pixels.ndim == 2:
-        return pixels.copy()
+        return pixels & ~nodata, nodata
     if threshold is not None:
         try:
             threshold = float(threshold)
@@ -126,24 +154,26 @@ def bloom_pixels(
                     "colormap the picture was drawn with, or colormap=None for a mask picture"
                 )
             cut = DEFAULT_COLOUR_THRESHOLD if threshold is None else threshold
-            return np.nan_to_num(index, nan=-np.inf) >= cut
+            nodata |= np.isnan(index)
+            return (np.nan_to_num(index, nan=-np.inf) >= cut) & ~nodata, nodata
         band = pixels[:, :, :3].astype(np.float64).mean(axis=2)  # a grey or mask picture
     else:
         band = pixels.astype(np.float64)
     finite = np.isfinite(band)
+    nodata |= ~finite
     values = np.unique(band[finite])
     if len(values) == 0:
         raise GISError(f"{where}: the bloom map has no data (every pixel is NaN)")
     if threshold is None:
         if len(values) <= 2:
-            return finite & (band == values[-1]) & (len(values) == 2)
+            return finite & (band == values[-1]) & (len(values) == 2) & ~nodata, nodata
         lo, hi = values[0], values[-1]
         scaled = np.zeros(band.shape, np.uint8)
         scaled[finite] = np.round((band[finite] - lo) / (hi - lo) * 255).astype(np.uint8)
         t, _ = cv2.threshold(scaled[finite], 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
         threshold = lo + (t + 0.5) / 255 * (hi - lo)
     with np.errstate(invalid="ignore"):
-        return finite & (band >= threshold)
+        return finite & (band >= threshold) & ~nodata, nodata
 
 
 def read_bloom_map(
@@ -230,3 +260,304 @@ def read_bloom_map(
         else:  # laid over the whole grid
             bloom = np.ascontiguousarray((patch_average(pixels, shape) >= 0.5)[::-1])
     return bloom & ~np.asarray(solid, bool) if solid is not None else bloom
+
+
+#: Default ``min_patch`` (metres): the smallest bloom patch, and the widest gap between
+#: patches, that the cleaning of an observed map keeps apart. 250 m is a little over three
+#: pixels of the 75 m Gaofen-1 map: pixel noise goes, fronts and streaks of a few hundred
+#: metres stay.
+DEFAULT_MIN_PATCH = 250.0
+#: Most cells of the fine working grid the map is cleaned on (bounds its memory).
+_MAX_WORK_CELLS = 16_000_000
+
+
+@dataclass(frozen=True, eq=False)
+class BloomStart:
+    """The starting level set of an observed bloom map, and what cleaning it did.
+
+    Attributes
+    ----------
+    phi : numpy.ndarray
+        float64 (ny, nx) on the lake grid: the signed distance in metres to the cleaned
+        bloom (negative inside), sampled bilinearly from the working grid; positive on
+        ``solid``.
+    min_patch : float
+        The cleaning length in metres (0: no cleaning).
+    work_spacing : tuple of float
+        ``(dx, dy)`` metres of the working grid the map was cleaned on.
+    map_area_m2 : float
+        Bloom area of the map before cleaning (on the working grid).
+    area_m2 : float
+        Bloom area after cleaning.
+    removed_m2 : float
+        Bloom area the cleaning removed (small patches, thin spurs).
+    added_m2 : float
+        Area the cleaning added (gaps between close patches, narrow holes).
+    """
+
+    phi: np.ndarray
+    min_patch: float
+    work_spacing: tuple[float, float]
+    map_area_m2: float
+    area_m2: float
+    removed_m2: float
+    added_m2: float
+
+
+def _dilate(mask: np.ndarray, radius: float, sampling: tuple[float, float]) -> np.ndarray:
+    """Points within ``radius`` metres of ``mask`` (a dilation by an exact Euclidean disc)."""
+    if not mask.any():
+        return mask.copy()
+    return ndimage.distance_transform_edt(~mask, sampling=sampling) <= radius
+
+
+def _erode(mask: np.ndarray, radius: float, sampling: tuple[float, float]) -> np.ndarray:
+    """Points of ``mask`` farther than ``radius`` metres from its outside (an erosion)."""
+    if mask.all():
+        return mask.copy()
+    return ndimage.distance_transform_edt(mask, sampling=sampling) > radius
+
+
+def clean_bloom(
+    bloom: np.ndarray,
+    spacing: float | tuple[float, float],
+    min_patch: float = DEFAULT_MIN_PATCH,
+    nodata: np.ndarray | None = None,
+) -> tuple[np.ndarray, float, float]:
+    """Clean a bloom mask at a length in metres: a closing, then an opening.
+
+    Both use a disc of radius ``min_patch / 2``. The closing merges patches closer than
+    ``min_patch`` and fills narrower gaps and holes; the opening then drops patches (and
+    spurs) that a disc of diameter ``min_patch`` does not fit in. The discs are exact
+    Euclidean ones made from distance transforms (``scipy.ndimage.distance_transform_edt``),
+    so the cost does not grow with the radius and the result does not depend on the
+    pixel grid's orientation the way a pixel stencil's would. ``nodata`` (land, off the
+    map) counts as clear water in the closing and as bloom in the opening, so that bloom
+    along a shore is not eaten away because the shore cuts it; it is never bloom in the
+    result.
+
+    Parameters
+    ----------
+    bloom : numpy.ndarray
+        bool (ny, nx), True on bloom.
+    spacing : float or (float, float)
+        Pixel size ``(dx, dy)`` in metres.
+    min_patch : float
+        The cleaning length in metres (>= 0); 0 leaves the mask as it is.
+    nodata : numpy.ndarray, optional
+        bool (ny, nx), True where the map has no water (land, no data).
+
+    Returns
+    -------
+    cleaned : numpy.ndarray
+        bool (ny, nx).
+    removed_m2 : float
+        Bloom area the cleaning removed.
+    added_m2 : float
+        Area it added.
+
+    Raises
+    ------
+    GISError
+        When ``min_patch`` is negative or not finite, or the arrays do not match.
+    """
+    dx, dy = grid_spacing(spacing, "clean_bloom")
+    try:
+        min_patch = float(min_patch)
+    except (TypeError, ValueError):
+        min_patch = math.nan
+    if not math.isfinite(min_patch) or min_patch < 0:
+        raise GISError(f"clean_bloom: min_patch={min_patch!r} must be a length >= 0 m")
+    bloom = np.asarray(bloom, dtype=bool)
+    land = np.zeros(bloom.shape, bool) if nodata is None else np.asarray(nodata, dtype=bool)
+    if land.shape != bloom.shape:
+        raise GISError(f"clean_bloom: nodata has shape {land.shape}, bloom {bloom.shape}")
+    bloom = bloom & ~land
+    if min_patch == 0:
+        return bloom.copy(), 0.0, 0.0
+    r, sampling = 0.5 * min_patch, (dy, dx)
+    closed = _erode(_dilate(bloom, r, sampling), r, sampling)
+    cleaned = _dilate(_erode(closed | land, r, sampling), r, sampling) & ~land
+    cell = dx * dy
+    removed = float(np.count_nonzero(bloom & ~cleaned)) * cell
+    added = float(np.count_nonzero(cleaned & ~bloom)) * cell
+    return cleaned, removed, added
+
+
+def _signed_distance(inside: np.ndarray, sampling: tuple[float, float]) -> np.ndarray:
+    """Signed distance (metres, negative inside) to the edge half-way between pixels."""
+    if not inside.any():
+        return np.full(inside.shape, np.inf)
+    if inside.all():
+        return np.full(inside.shape, -np.inf)
+    half = 0.5 * min(sampling)
+    out_d = ndimage.distance_transform_edt(~inside, sampling=sampling)
+    in_d = ndimage.distance_transform_edt(inside, sampling=sampling)
+    return np.where(inside, half - in_d, out_d - half)
+
+
+def _pixel_size(image: GeoImage, projection: Projection, at: tuple[float, float]) -> float:
+    """Side in metres of a square of the same area as a pixel of ``image`` near ``at``."""
+    step = 100.0
+    x = np.array([at[0], at[0] + step, at[0]])
+    y = np.array([at[1], at[1], at[1] + step])
+    lon, lat = projection.inverse(x, y)
+    col, row = image.pixel_of(*from_lonlat(lon, lat, image.crs))
+    jac = abs((col[1] - col[0]) * (row[2] - row[0]) - (col[2] - col[0]) * (row[1] - row[0]))
+    return step / math.sqrt(jac) if jac > 0 else math.inf
+
+
+def _work_grid(
+    box: tuple[float, float, float, float], h: float, pad: float
+) -> tuple[tuple[int, int], float, tuple[float, float]]:
+    """Return a grid of spacing ``h`` on the fixed lattice ``x = (k + 1/2) h`` over ``box``.
+
+    The lattice does not depend on the lake grid, so neither does the cleaned map.
+    """
+    left, bottom, right, top = box
+    while True:
+        i0, i1 = math.floor((left - pad) / h), math.ceil((right + pad) / h)
+        j0, j1 = math.floor((bottom - pad) / h), math.ceil((top + pad) / h)
+        if (i1 - i0 + 1) * (j1 - j0 + 1) <= _MAX_WORK_CELLS:
+            break
+        h *= math.sqrt((i1 - i0 + 1) * (j1 - j0 + 1) / _MAX_WORK_CELLS) * 1.01
+    return (j1 - j0 + 1, i1 - i0 + 1), h, ((i0 + 0.5) * h, (j0 + 0.5) * h)
+
+
+def read_bloom_phi(
+    source: str | PathLike[str] | GeoImage | np.ndarray,
+    projection: Projection,
+    shape: tuple[int, int],
+    spacing: float | tuple[float, float],
+    origin: tuple[float, float],
+    *,
+    min_patch: float = DEFAULT_MIN_PATCH,
+    threshold: float | None = None,
+    colormap: str | None = "viridis",
+    crs: object = None,
+    world_file: str | PathLike[str] | None = None,
+    solid: np.ndarray | None = None,
+    work_spacing: float | None = None,
+) -> BloomStart:
+    """Read an observed bloom map, clean it at ``min_patch`` metres and give phi0 on the grid.
+
+    Unlike :func:`read_bloom_map`, which samples the map onto each lake grid as a mask,
+    the map is read onto a fine working grid of its own (half a pixel of a georeferenced
+    image, on a fixed lattice in the grid's projection, covering the lake grid's box; the
+    image's own pixels for an image laid over the whole grid; ``min_patch / 4`` for a
+    vector outline), cleaned there with :func:`clean_bloom`, and its signed distance is
+    sampled bilinearly (``scipy.ndimage.map_coordinates``, order 1) at the lake grid's
+    points. The start then does not depend on the lake grid beyond its sub-cell
+    resolution: the covered area converges as the grid is refined, where a mask's pixel
+    noise would not.
+
+    Parameters
+    ----------
+    source : path, GeoImage or numpy.ndarray
+        As for :func:`read_bloom_map`.
+    projection : Projection
+        The grid's projection.
+    shape : tuple of int
+        ``(ny, nx)`` of the grid.
+    spacing : float or (float, float)
+        Cell size in metres.
+    origin : tuple of float
+        Centre of cell ``[0, 0]``.
+    min_patch : float
+        Cleaning length in metres (default :data:`DEFAULT_MIN_PATCH`, 250 m): patches
+        narrower than this are dropped, gaps narrower than this closed; 0 cleans nothing.
+    threshold : float, optional
+        The index cut (see :func:`bloom_pixels`).
+    colormap : str or None
+        The colormap of an index picture (default ``"viridis"``; None for masks).
+    crs : int, str or pyproj.CRS, optional
+        The CRS of the image's world file or of the outline.
+    world_file : path, optional
+        The image's world file, when not beside it with the usual name.
+    solid : numpy.ndarray, optional
+        The grid's ``solid``: phi is made positive (no bloom) on land.
+    work_spacing : float, optional
+        The working grid's spacing in metres, instead of the default above.
+
+    Returns
+    -------
+    BloomStart
+        phi0 on the grid and the areas the cleaning removed and added.
+
+    Raises
+    ------
+    GISError
+        As :func:`read_bloom_map`, and when ``min_patch`` or ``work_spacing`` is bad.
+    """
+    shape = grid_shape(shape, spacing, "read_bloom_phi")
+    dx, dy = grid_spacing(spacing, "read_bloom_phi")
+    ny, nx = shape
+    if solid is not None and np.shape(solid) != shape:
+        raise GISError(f"read_bloom_phi: solid has shape {np.shape(solid)}, the grid is {shape}")
+    try:
+        min_patch = float(min_patch)
+    except (TypeError, ValueError):
+        min_patch = math.nan
+    if not math.isfinite(min_patch) or min_patch < 0:
+        raise GISError(f"read_bloom_phi: min_patch={min_patch!r} must be a length >= 0 m")
+    if work_spacing is not None:
+        work_spacing = grid_spacing(work_spacing, "read_bloom_phi (work_spacing)")[0]
+    left, bottom = origin[0] - 0.5 * dx, origin[1] - 0.5 * dy
+    box = (left, bottom, left + nx * dx, bottom + ny * dy)
+    pad = min_patch + 2.0 * max(dx, dy)
+    if isinstance(source, (GeoImage, np.ndarray)):
+        image = source if isinstance(source, GeoImage) else GeoImage(source, source="bloom map")
+    elif Path(source).suffix.lower() in (".geojson", ".json", ".shp"):
+        image = None
+        rings = project_rings(read_outline(source, crs=crs), projection)
+        h = work_spacing or (0.25 * min_patch if min_patch > 0 else min(dx, dy) / 3)
+        fshape, h, forigin = _work_grid(box, h, pad)
+        bloom = water_fraction(rings, fshape, h, forigin, 1) >= 0.5
+        nodata = None
+        hx = hy = h
+    elif not Path(source).is_file():
+        raise GISError(
+            f"{source}: bloom map not found; give a GeoJSON/Shapefile of the bloom or a "
+            "georeferenced image (PNG + world file)"
+        )
+    else:
+        image = read_image(source, crs=crs, world_file=world_file)
+    if image is not None:
+        pixels, missing = _classify(image, threshold, colormap)
+        if image.georeferenced:
+            centre = (0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3]))
+            h = work_spacing or 0.5 * _pixel_size(image, projection, centre)
+            if not math.isfinite(h):
+                raise GISError(f"{image.source or 'bloom map'}: its world file has no extent")
+            fshape, h, forigin = _work_grid(box, h, pad)
+            col, row = _grid_points(projection, fshape, h, forigin, image, 1)
+            bloom = _sample(pixels, col, row, False)
+            nodata = _sample(missing, col, row, False)
+            hx = hy = h
+        else:  # laid over the whole grid: the image's own pixels, row 0 south
+            bloom, nodata = pixels[::-1], missing[::-1]
+            hx, hy = (box[2] - box[0]) / bloom.shape[1], (box[3] - box[1]) / bloom.shape[0]
+            forigin = (box[0] + 0.5 * hx, box[1] + 0.5 * hy)
+    cleaned, removed, added = clean_bloom(bloom, (hx, hy), min_patch, nodata)
+    fine_phi = _signed_distance(cleaned, (hy, hx))
+    if np.isinf(fine_phi).all():
+        phi = np.full(shape, fine_phi.flat[0])
+    else:
+        gx = (origin[0] + dx * np.arange(nx) - forigin[0]) / hx
+        gy = (origin[1] + dy * np.arange(ny) - forigin[1]) / hy
+        rows, cols = np.meshgrid(gy, gx, indexing="ij")
+        phi = ndimage.map_coordinates(fine_phi, [rows, cols], order=1, mode="nearest")
+    if solid is not None:
+        land = np.asarray(solid, dtype=bool)
+        phi[land] = np.maximum(phi[land], 0.5 * min(dx, dy))
+    cell = hx * hy
+    water = bloom if nodata is None else bloom & ~nodata
+    return BloomStart(
+        phi=phi,
+        min_patch=min_patch,
+        work_spacing=(float(hx), float(hy)),
+        map_area_m2=float(np.count_nonzero(water)) * cell,
+        area_m2=float(np.count_nonzero(cleaned)) * cell,
+        removed_m2=removed,
+        added_m2=added,
+    )

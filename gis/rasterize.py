@@ -14,6 +14,7 @@ from .projection import Projection
 
 __all__ = [
     "check_grid_size",
+    "connect_diagonals",
     "grid_limit",
     "grid_shape",
     "grid_spacing",
@@ -319,7 +320,11 @@ def rasterize(
     sampled at ``supersample**2`` points (exact even-odd point-in-polygon tests on a
     scanline, islands being holes), the water fraction averaged, and the cell is solid
     where the land fraction F is above 0.5 (the paper's equations 2-3; a tie, possible
-    only with an even ``supersample``, goes to water as DESIGN.md states).
+    only with an even ``supersample``, goes to water as DESIGN.md states). Water cells
+    connect through their edges (4-connected): where the rule leaves two water cells
+    touching only at a corner and the outline's water runs through that corner (a
+    diagonal channel about a cell wide), :func:`connect_diagonals` turns the wetter of
+    their two common neighbours into water.
 
     Parameters
     ----------
@@ -366,4 +371,95 @@ def rasterize(
         extent, cells=cells, spacing=spacing, margin=margin, where="rasterize"
     )
     fraction = water_fraction(rings_xy, shape, spacing, origin, supersample)
-    return fraction < 0.5, spacing, origin
+    solid = connect_diagonals(fraction < 0.5, fraction, rings_xy, spacing, origin, supersample)
+    return solid, spacing, origin
+
+
+def _inside(rings_xy: list[np.ndarray], x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Even-odd point-in-polygon test of points (x, y) against all rings (holes too)."""
+    inside = np.zeros(x.shape, dtype=bool)
+    for ring in rings_xy:
+        ax, ay = ring[:, 0], ring[:, 1]
+        bx, by = np.roll(ax, -1), np.roll(ay, -1)
+        for k in range(0, len(x), 4096):  # bounds the (points, edges) work arrays
+            px, py = x[k : k + 4096, None], y[k : k + 4096, None]
+            straddle = (ay > py) != (by > py)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                cross = ax + (py - ay) * (bx - ax) / (by - ay)
+            inside[k : k + 4096] ^= (np.count_nonzero(straddle & (px < cross), axis=1) % 2) == 1
+    return inside
+
+
+def connect_diagonals(
+    solid: np.ndarray,
+    fraction: np.ndarray,
+    rings_xy: list[np.ndarray],
+    spacing: float | tuple[float, float],
+    origin: tuple[float, float],
+    supersample: int = 5,
+) -> np.ndarray:
+    """Join water cells that touch only at a corner where the outline's water joins them.
+
+    A diagonal channel about one cell wide can come out of the majority rule as water cells
+    that meet only at corners (8-connected), which a solver with 4 neighbours cannot pass.
+    Where two water cells touch only diagonally (both common neighbours land) and the
+    outline's water really runs through their shared corner (at least half of the
+    ``supersample**2`` samples of the cell-sized square centred on that corner are water),
+    the common neighbour with the higher water fraction becomes water. Two basins that
+    merely touch at a corner across a land strip stay apart. Repeated until no such pair
+    is left (a few passes at most).
+
+    Parameters
+    ----------
+    solid : numpy.ndarray
+        bool (ny, nx), True on land: the majority rule's result.
+    fraction : numpy.ndarray
+        float (ny, nx), each cell's water fraction (from :func:`water_fraction`).
+    rings_xy : list of numpy.ndarray
+        The outline's rings in metres (even-odd).
+    spacing : float or (float, float)
+        Cell size in metres.
+    origin : tuple of float
+        Centre of cell ``[0, 0]``.
+    supersample : int
+        Samples per cell along each axis for the corner test (default 5).
+
+    Returns
+    -------
+    numpy.ndarray
+        bool (ny, nx): ``solid`` with those cells turned to water; its water is
+        4-connected wherever the outline's is.
+    """
+    dx, dy = grid_spacing(spacing, "connect_diagonals")
+    solid = np.array(solid, dtype=bool)
+    s = max(1, int(supersample))
+    off = (np.arange(s) + 0.5) / s - 0.5
+    ox, oy = np.meshgrid(off * dx, off * dy)
+    checked: dict[tuple[int, int], bool] = {}
+    for _ in range(8):
+        w = ~solid
+        a, b, c, d = w[:-1, :-1], w[:-1, 1:], w[1:, :-1], w[1:, 1:]  # SW, SE, NW, NE
+        jj, ii = np.nonzero((a & d & ~b & ~c) | (b & c & ~a & ~d))
+        todo = [(j, i) for j, i in zip(jj.tolist(), ii.tolist(), strict=True)]
+        new = [k for k in todo if k not in checked]
+        if new:
+            cj, ci = np.array(new).T
+            # the square of one cell centred on the corner shared by cells (j..j+1, i..i+1)
+            x = origin[0] + (ci + 0.5)[:, None, None] * dx + ox[None]
+            y = origin[1] + (cj + 0.5)[:, None, None] * dy + oy[None]
+            wet = _inside(rings_xy, x.ravel(), y.ravel()).reshape(len(new), -1).mean(axis=1)
+            checked.update(zip(new, (wet >= 0.5).tolist(), strict=True))
+        changed = False
+        for j, i in todo:
+            if not checked[(j, i)]:
+                continue
+            if w[j, i]:  # SW and NE water: SE (j, i + 1) or NW (j + 1, i)
+                pick = (j, i + 1) if fraction[j, i + 1] >= fraction[j + 1, i] else (j + 1, i)
+            else:  # SE and NW water: SW (j, i) or NE (j + 1, i + 1)
+                pick = (j, i) if fraction[j, i] >= fraction[j + 1, i + 1] else (j + 1, i + 1)
+            if np.count_nonzero(~solid[j : j + 2, i : i + 2]) == 2:  # not joined yet
+                solid[pick] = False
+                changed = True
+        if not changed:
+            break
+    return solid

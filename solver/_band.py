@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._kernels import TILE
+__all__ = ["TILE", "tile_shape", "all_tiles"]
 
-__all__ = ["tile_shape", "all_tiles"]
+#: Side of a tile in grid points.
+TILE = 8
 
 
 def tile_shape(shape: tuple[int, int]) -> tuple[int, int]:

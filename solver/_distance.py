@@ -168,6 +168,4 @@ def _reinit_all(phi: np.ndarray, dx: float, dy: float, width: float) -> None:
     work = np.empty_like(phi)
     tiles = _band.all_tiles(phi.shape)
     mask = np.ones(_band.tile_shape(phi.shape), dtype=np.uint8)
-    none = np.zeros((1, 1), dtype=phi.dtype)
-    reinit_tiles(phi, work, tiles, mask, dx, dy, width, np.zeros((1, 1), dtype=np.uint8),
-                 none, none, True, False)
+    reinit_tiles(phi, work, tiles, mask, dx, dy, width, 0.0)

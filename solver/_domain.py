@@ -76,6 +76,7 @@ class Domain:
         self.grid = grid
         self._layer: np.ndarray | None = None
         self._shore: np.ndarray | None = None
+        self._water_distance: np.ndarray | None = None
 
     @property
     def layer(self) -> np.ndarray:
@@ -113,6 +114,27 @@ class Domain:
             code.flags.writeable = False
             self._shore = code
         return self._shore
+
+    @property
+    def water_distance(self) -> np.ndarray:
+        """Signed distance to the shore (float64, (ny, nx), metres): negative on water.
+
+        The shore lies half-way between a water point and its solid neighbour (the wall face
+        of the paper's boundary cells). A patch is the part of the water where phi <= 0, so
+        the solver keeps ``phi >= water_distance``: land is never covered, and a patch
+        pressed against the shore ends on the wall face. ``-inf`` everywhere when there is
+        no land.
+        """
+        if self._water_distance is None:
+            from ._distance import signed_distance
+
+            if self.solid.any():
+                dist = signed_distance(~self.solid, self.spacing)
+            else:
+                dist = np.full(self.shape, -np.inf)
+            dist.flags.writeable = False
+            self._water_distance = dist
+        return self._water_distance
 
     def water_area(self) -> float:
         """Return the area of the water points in m^2 (each point stands for dx * dy)."""

@@ -11,21 +11,26 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ._band import TILE
+from ._bspline import evaluate
+
 __all__ = [
     "TILE",
     "extrapolate_into_solid",
-    "is_held",
-    "velocity",
+    "drift_velocity",
+    "walls",
+    "band_speed2",
+    "band_max_abs",
     "advect",
+    "grow",
     "copy_tiles",
-    "clamp_solid",
+    "intersect_water",
     "active_tiles",
     "gradient_error",
+    "touches_land",
     "grow_band",
     "max_speed2",
 ]
-
-TILE = 8
 #: Run the tile loops on several threads. Off: on a busy 2-core machine the threads cost
 #: more than they save for a narrow band (measured: 10 ms per parallel region).
 PARALLEL = False
@@ -39,9 +44,15 @@ def _bounds(tiles, t, ny, nx):
 
 
 @njit(cache=True, parallel=PARALLEL)
-def extrapolate_into_solid(phi, layer, tiles, solid_tiles, nlayers):
-    """Extend phi into the first ``nlayers`` solid layers by averaging the layer before.
+def extrapolate_into_solid(phi, wd, layer, tiles, solid_tiles, nlayers):
+    """Extend phi into the first ``nlayers`` solid layers: clear water, as far as it is.
 
+    Each solid point of layer k takes its own distance to the shore (``wd``, positive
+    on land) plus the mean, over its 4-neighbours of layer < k, of how far they are from
+    being covered up to the shore (``phi - wd`` there). Next to a patch that covers the
+    water up to the wall the land is clear from the wall face on; next to clear water it
+    is as far from the patch as that water plus the way to it, as a signed distance
+    grows, so that water drifting off the shore is clear by the distance it came.
     ``solid_tiles`` flags the tiles that hold solid points; the others are skipped.
     """
     ny, nx = phi.shape
@@ -57,19 +68,19 @@ def extrapolate_into_solid(phi, layer, tiles, solid_tiles, nlayers):
                     s = 0.0
                     n = 0
                     if i > 0 and layer[j, i - 1] < k:
-                        s += phi[j, i - 1]
+                        s += phi[j, i - 1] - wd[j, i - 1]
                         n += 1
                     if i < nx - 1 and layer[j, i + 1] < k:
-                        s += phi[j, i + 1]
+                        s += phi[j, i + 1] - wd[j, i + 1]
                         n += 1
                     if j > 0 and layer[j - 1, i] < k:
-                        s += phi[j - 1, i]
+                        s += phi[j - 1, i] - wd[j - 1, i]
                         n += 1
                     if j < ny - 1 and layer[j + 1, i] < k:
-                        s += phi[j + 1, i]
+                        s += phi[j + 1, i] - wd[j + 1, i]
                         n += 1
                     if n > 0:
-                        phi[j, i] = s / n
+                        phi[j, i] = wd[j, i] + max(s / n, 0.0)
 
 
 @njit(cache=True)
@@ -79,91 +90,45 @@ def _drift_at(dux, duy, uniform, j, i):
     return dux[j, i], duy[j, i]
 
 
-@njit(cache=True)
-def is_held(shore, dux, duy, d_uniform, j, i):
-    """Whether water point (j, i) is next to land that the drift pushes it onto.
-
-    ``shore`` holds, for water points, bit 1 for land to the east (i + 1), 2 west, 4 north
-    (j + 1), 8 south.
-    """
-    s = shore[j, i]
-    if s == 0:
-        return False
-    vx, vy = _drift_at(dux, duy, d_uniform, j, i)
-    return (
-        ((s & 1) != 0 and vx > 0.0)
-        or ((s & 2) != 0 and vx < 0.0)
-        or ((s & 4) != 0 and vy > 0.0)
-        or ((s & 8) != 0 and vy < 0.0)
-    )
-
-
 @njit(cache=True, parallel=PARALLEL)
-def velocity(phi, layer, tiles, solid_tiles, dx, dy, growth, g_uniform, dux, duy,
-             d_uniform, width, ux, uy, vx, vy):
-    """Compute the two parts of equation 4's velocity with solid walls: drift, growth * n.
+def drift_velocity(layer, tiles, solid_tiles, dux, duy, d_uniform, unilateral, ux, uy):
+    """Write the drift with the paper's solid walls (equations 6-8) to (``ux``, ``uy``).
 
-    Writes the drift to (``ux``, ``uy``) and ``growth * grad(phi) / |grad(phi)|`` to
-    (``vx``, ``vy``). Interior solid points get the solid's velocity (zero); boundary solid
-    points get the normal component mirrored from their water neighbour, so that it
-    vanishes on the wall between them, and keep the tangential one (slip, equations 6-8).
+    Water points take the drift; interior solid points the solid's velocity (zero);
+    boundary solid points mirror the wall-normal component of their water neighbour, so
+    that it vanishes on the wall face between them, and keep the tangential one (slip).
+    With ``unilateral``, only a normal component towards the land is mirrored: one away
+    from it is copied, so that floating matter leaves the shore freely (nothing flows
+    into the solid, but nothing holds on to it either).
     """
-    ny, nx = phi.shape
+    ny, nx = layer.shape
     for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(j0, j1):
-            jm = max(j - 1, 0)
-            jp = min(j + 1, ny - 1)
             for i in range(i0, i1):
                 if layer[j, i] >= 2:
                     ux[j, i] = 0.0
                     uy[j, i] = 0.0
-                    vx[j, i] = 0.0
-                    vy[j, i] = 0.0
-                    continue
-                ux[j, i], uy[j, i] = _drift_at(dux, duy, d_uniform, j, i)
-                im = max(i - 1, 0)
-                ip = min(i + 1, nx - 1)
-                p = phi[j, i]
-                if abs(p) >= width:
-                    if (phi[j, im] == p and phi[j, ip] == p and phi[jm, i] == p
-                            and phi[jp, i] == p and phi[jm, im] == p and phi[jm, ip] == p
-                            and phi[jp, im] == p and phi[jp, ip] == p):
-                        vx[j, i] = 0.0  # far from the front: no normal
-                        vy[j, i] = 0.0
-                        continue
-                    # Clamped at the band's edge: the normal points away from the nearest
-                    # unclamped neighbour (of 8), so that the band follows the front.
-                    best = abs(p)
-                    bi = 0
-                    bj = 0
-                    for a in range(jm, jp + 1):
-                        for b in range(im, ip + 1):
-                            q = abs(phi[a, b])
-                            if q < best:
-                                best = q
-                                bi = b - i
-                                bj = a - j
-                    gx = -bi * dx if p > 0 else bi * dx
-                    gy = -bj * dy if p > 0 else bj * dy
                 else:
-                    gx = (phi[j, ip] - phi[j, im]) / ((ip - im) * dx) if ip > im else 0.0
-                    gy = (phi[jp, i] - phi[jm, i]) / ((jp - jm) * dy) if jp > jm else 0.0
-                norm = np.sqrt(gx * gx + gy * gy)
-                g = growth[0, 0] if g_uniform else growth[j, i]
-                if norm > 1e-6 and g != 0.0:
-                    vx[j, i] = g * gx / norm
-                    vy[j, i] = g * gy / norm
-                else:
-                    vx[j, i] = 0.0
-                    vy[j, i] = 0.0
-    _walls(layer, tiles, solid_tiles, ux, uy)
-    _walls(layer, tiles, solid_tiles, vx, vy)
+                    ux[j, i], uy[j, i] = _drift_at(dux, duy, d_uniform, j, i)
+    walls(layer, tiles, solid_tiles, unilateral, ux, uy)
+
+
+@njit(cache=True)
+def _mirror(u, into, unilateral):
+    """The wall's value for a water neighbour's normal component ``u`` (``into``: its sign
+    towards the land)."""
+    if unilateral and u * into <= 0.0:
+        return u
+    return -u
 
 
 @njit(cache=True, parallel=PARALLEL)
-def _walls(layer, tiles, solid_tiles, ux, uy):
-    """Mirror the wall-normal component into boundary solid points; keep the tangential."""
+def walls(layer, tiles, solid_tiles, unilateral, ux, uy):
+    """Mirror the wall-normal component into boundary solid points; keep the tangential.
+
+    With ``unilateral``, a normal component away from the land is copied instead.
+    """
     ny, nx = layer.shape
     for t in prange(tiles.shape[0]):
         if solid_tiles[tiles[t, 0], tiles[t, 1]] == 0:
@@ -180,15 +145,47 @@ def _walls(layer, tiles, solid_tiles, ux, uy):
                 if wl and wr:
                     ux[j, i] = 0.0
                 elif wl:
-                    ux[j, i] = -ux[j, i - 1]
+                    ux[j, i] = _mirror(ux[j, i - 1], 1.0, unilateral)
                 elif wr:
-                    ux[j, i] = -ux[j, i + 1]
+                    ux[j, i] = _mirror(ux[j, i + 1], -1.0, unilateral)
                 if wb and wt:
                     uy[j, i] = 0.0
                 elif wb:
-                    uy[j, i] = -uy[j - 1, i]
+                    uy[j, i] = _mirror(uy[j - 1, i], 1.0, unilateral)
                 elif wt:
-                    uy[j, i] = -uy[j + 1, i]
+                    uy[j, i] = _mirror(uy[j + 1, i], -1.0, unilateral)
+
+
+@njit(cache=True, parallel=PARALLEL)
+def band_speed2(ux, uy, uniform, tiles):
+    """Largest ``ux**2 + uy**2`` over the tiles (the whole field when ``uniform``)."""
+    if uniform:
+        return ux[0, 0] * ux[0, 0] + uy[0, 0] * uy[0, 0]
+    ny, nx = ux.shape
+    best = 0.0
+    for t in range(tiles.shape[0]):
+        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        for j in range(j0, j1):
+            for i in range(i0, i1):
+                s = ux[j, i] * ux[j, i] + uy[j, i] * uy[j, i]
+                if s > best:
+                    best = s
+    return best
+
+
+@njit(cache=True, parallel=PARALLEL)
+def band_max_abs(a, uniform, tiles):
+    """Largest ``|a|`` over the tiles (``|a[0, 0]|`` when ``uniform``)."""
+    if uniform:
+        return abs(a[0, 0])
+    ny, nx = a.shape
+    best = 0.0
+    for t in range(tiles.shape[0]):
+        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        for j in range(j0, j1):
+            for i in range(i0, i1):
+                best = max(best, abs(a[j, i]))
+    return best
 
 
 @njit(cache=True)
@@ -206,43 +203,6 @@ def _bilinear(a, x, y):
     j, fy = _cell(y, ny)
     return (1.0 - fy) * ((1.0 - fx) * a[j, i] + fx * a[j, i + 1]) + fy * (
         (1.0 - fx) * a[j + 1, i] + fx * a[j + 1, i + 1]
-    )
-
-
-@njit(cache=True)
-def _cr_weights(f):
-    f2 = f * f
-    f3 = f2 * f
-    return (
-        0.5 * (-f3 + 2.0 * f2 - f),
-        0.5 * (3.0 * f3 - 5.0 * f2 + 2.0),
-        0.5 * (-3.0 * f3 + 4.0 * f2 + f),
-        0.5 * (f3 - f2),
-    )
-
-
-@njit(cache=True)
-def _row(a, j, ia, i, ib, ic, w0, w1, w2, w3):
-    return w0 * a[j, ia] + w1 * a[j, i] + w2 * a[j, ib] + w3 * a[j, ic]
-
-
-@njit(cache=True)
-def _cubic(a, x, y):
-    """Catmull-Rom bicubic interpolation (third order), indices clamped at the edges."""
-    ny, nx = a.shape
-    i, fx = _cell(x, nx)
-    j, fy = _cell(y, ny)
-    wx0, wx1, wx2, wx3 = _cr_weights(fx)
-    wy0, wy1, wy2, wy3 = _cr_weights(fy)
-    ia = max(i - 1, 0)
-    ic = min(i + 2, nx - 1)
-    ja = max(j - 1, 0)
-    jc = min(j + 2, ny - 1)
-    return (
-        wy0 * _row(a, ja, ia, i, i + 1, ic, wx0, wx1, wx2, wx3)
-        + wy1 * _row(a, j, ia, i, i + 1, ic, wx0, wx1, wx2, wx3)
-        + wy2 * _row(a, j + 1, ia, i, i + 1, ic, wx0, wx1, wx2, wx3)
-        + wy3 * _row(a, jc, ia, i, i + 1, ic, wx0, wx1, wx2, wx3)
     )
 
 
@@ -304,14 +264,6 @@ def _water_side(phi, layer, x, y, v):
 
 
 @njit(cache=True)
-def _growth_foot(vx, vy, x, y, sx, sy):
-    """Trace (x, y) back through the growth velocity with the midpoint rule."""
-    gx, gy = _bilinear2(vx, vy, x, y)
-    gx, gy = _bilinear2(vx, vy, x - 0.5 * sx * gx, y - 0.5 * sy * gy)
-    return x - sx * gx, y - sy * gy
-
-
-@njit(cache=True)
 def _no_jump(layer, x, y, x0, y0):
     """Return the foot (x0, y0) of water point (x, y), cut short where the way jumps land.
 
@@ -347,34 +299,52 @@ def _no_jump(layer, x, y, x0, y0):
 
 
 @njit(cache=True)
-def _sample(phi, layer, x, y, cubic, near):
+def _held_cell(phi, wd, layer, x, y, tol):
+    """Whether every water corner of (x, y)'s cell is covered up to the shore.
+
+    Such a cell lies inside a mat pressed against the land (``phi <= wd`` at its water
+    corners, ``wd`` the signed distance to the shore): what a foot there reads is the
+    mat, not the land next to it.
+    """
+    ny, nx = phi.shape
+    i, _ = _cell(x, nx)
+    j, _ = _cell(y, ny)
+    water = 0
+    for b in range(j, j + 2):
+        for a in range(i, i + 2):
+            if layer[b, a] != 0:
+                continue
+            if phi[b, a] > wd[b, a] + tol:
+                return False
+            water += 1
+    return water > 0
+
+
+@njit(cache=True)
+def _sample(phi, coef, layer, x, y, cubic, near):
     """Interpolate phi at (x, y), kept to its side of the walls when ``near``."""
-    v = _cubic(phi, x, y) if cubic else _bilinear(phi, x, y)
+    v = evaluate(coef, x, y) if cubic else _bilinear(phi, x, y)
     return _water_side(phi, layer, x, y, v) if near else v
 
 
 @njit(cache=True, parallel=PARALLEL)
-def advect(phi, out, ux, uy, vx, vy, layer, shore, tiles, near_solid, dx, dy, dt, cubic,
+def advect(phi, coef, out, ux, uy, layer, wd, tiles, near_solid, dx, dy, dt, cubic,
            d_uniform, width):
-    """Semi-Lagrangian step (equation 5): drift backtrace, then growth, both midpoint (RK2).
+    """Semi-Lagrangian drift step (equation 5) with the midpoint rule (RK2).
 
-    ``x1 = x - dt * u(x - dt/2 * u(x))`` with the drift u, then
-    ``x0 = x1 - dt * v(x1 - dt/2 * v(x1))`` with the growth velocity v = growth * n where
-    the point came from, and
-    ``out[x] = phi(x0)``, interpolated with Catmull-Rom bicubic (``cubic``) or bilinear,
-    clamped to +/- ``width``. Splitting so keeps a drifting, growing patch exact however
-    far a step drifts it. Land must hold the mirror of the shore's water points (see
-    :func:`clamp_solid`): it reads as clear water, so a patch drifts off the shore
-    rather than out of it; a shore point that the drift pulls off the land traces back
-    with its own drift. A water point next to land that the drift pushes onshore
-    holds its patch: there the value is also at most what the drift along the shore
-    (its onshore part dropped) brings, so a held patch slides along the shore. Near
-    land, feet do not jump walls (:func:`_no_jump`) and stencils keep to their side
-    (:func:`_water_side`).
+    ``out[x] = phi(x - dt * u(x - dt/2 * u(x)))``, interpolated from the cubic B-spline
+    coefficients ``coef`` (``cubic``) or bilinearly from ``phi``, clamped to +/- ``width``.
+    Land holds clear water (see :func:`intersect_water`), so a patch drifting off the
+    shore leaves it. Near land, feet do not jump walls (:func:`_no_jump`) and the values
+    keep to their side (:func:`_water_side`); a midpoint in land takes the point's own
+    velocity rather than the wall's mirrored one; and a point whose foot lies in water
+    within a mat pressed against the shore (:func:`_held_cell`) stays covered up to the
+    shore: the land's clear water is read only where the drift brings it off the land.
     """
     ny, nx = phi.shape
     sx = dt / dx
     sy = dt / dy
+    tol = 1e-6 * min(dx, dy)
     for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         near = near_solid[tiles[t, 0], tiles[t, 1]] != 0
@@ -383,48 +353,127 @@ def advect(phi, out, ux, uy, vx, vy, layer, shore, tiles, near_solid, dx, dy, dt
         for j in range(j0, j1):
             for i in range(i0, i1):
                 p = phi[j, i]
-                if abs(p) >= width and shore[j, i] == 0:
+                mx = ux[j, i]
+                my = uy[j, i]
+                if abs(p) >= width:
                     # Far from the front: if the foot's cell is clamped alike, so is this.
-                    ci, _ = _cell(i - sx * (ux[j, i] + vx[j, i]), nx)
-                    cj, _ = _cell(j - sy * (uy[j, i] + vy[j, i]), ny)
+                    ci, _ = _cell(i - sx * mx, nx)
+                    cj, _ = _cell(j - sy * my, ny)
                     if (phi[cj, ci] == p and phi[cj, ci + 1] == p and phi[cj + 1, ci] == p
                             and phi[cj + 1, ci + 1] == p):
                         out[j, i] = p
                         continue
-                mx = ux[j, i]
-                my = uy[j, i]
                 if not straight:
                     hx = i - 0.5 * sx * mx
                     hy = j - 0.5 * sy * my
-                    # (A midpoint in land would read the wall's mirrored velocity.)
                     if not (near and layer[min(max(int(hy + 0.5), 0), ny - 1),
                                            min(max(int(hx + 0.5), 0), nx - 1)] != 0):
                         mx, my = _bilinear2(ux, uy, hx, hy)
-                s = shore[j, i]
-                if s != 0 and (((s & 1) != 0 and ux[j, i] < 0.0)
-                               or ((s & 2) != 0 and ux[j, i] > 0.0)
-                               or ((s & 4) != 0 and uy[j, i] < 0.0)
-                               or ((s & 8) != 0 and uy[j, i] > 0.0)):
-                    # Drift off the land next to it: the water here comes from the
-                    # shore (clear), not from the wall's mirrored velocity, which
-                    # would leave the point standing and its patch streaming off it.
-                    mx = ux[j, i]
-                    my = uy[j, i]
-                x0, y0 = _growth_foot(vx, vy, i - sx * mx, j - sy * my, sx, sy)
+                x0 = i - sx * mx
+                y0 = j - sy * my
                 if near:
                     x0, y0 = _no_jump(layer, float(i), float(j), x0, y0)
-                v = _sample(phi, layer, x0, y0, cubic, near)
-                if s != 0:
-                    # Held where the drift pushes this point onto the land next to it:
-                    # the patch cannot leave through the shore, so what drifts along
-                    # the shore (the onshore part dropped) stays too.
-                    tx = 0.0 if ((s & 1) != 0 and mx > 0.0) or ((s & 2) != 0 and mx < 0.0) else mx
-                    ty = 0.0 if ((s & 4) != 0 and my > 0.0) or ((s & 8) != 0 and my < 0.0) else my
-                    if tx != mx or ty != my:
-                        x0, y0 = _growth_foot(vx, vy, i - sx * tx, j - sy * ty, sx, sy)
-                        x0, y0 = _no_jump(layer, float(i), float(j), x0, y0)
-                        v = min(v, _sample(phi, layer, x0, y0, cubic, near))
+                v = _sample(phi, coef, layer, x0, y0, cubic, near)
+                if near and layer[j, i] == 0 and wd[j, i] < v:
+                    fi = min(max(int(x0 + 0.5), 0), nx - 1)
+                    fj = min(max(int(y0 + 0.5), 0), ny - 1)
+                    if layer[fj, fi] == 0 and _held_cell(phi, wd, layer, x0, y0, tol):
+                        v = wd[j, i]
                 out[j, i] = min(max(v, -width), width)
+
+
+@njit(cache=True)
+def _godunov(g, a, b):
+    """Upwind one-sided slopes ``a`` (backward) and ``b`` (forward): the squared term."""
+    if g > 0.0:
+        a = max(a, 0.0)
+        b = min(b, 0.0)
+    else:
+        a = min(a, 0.0)
+        b = max(b, 0.0)
+    return max(a * a, b * b)
+
+
+@njit(cache=True)
+def _minmod(a, b):
+    if a * b <= 0.0:
+        return 0.0
+    return a if abs(a) < abs(b) else b
+
+
+@njit(cache=True)
+def _one_sided(layer, phi, wd, j, i, dj, di, h):
+    """Backward and forward slopes of phi at water point (j, i) along (dj, di).
+
+    Second-order ENO (Osher & Shu) where the points two away are water and free, first
+    order otherwise; a slope across a wall face is 0 (no flux through it). A neighbour
+    held at its distance to the shore (``phi == wd`` there: the patch covers it up to
+    the wall) lies inside the patch as far as the free front is concerned: it counts as
+    a point a cell behind this one, so that the shore neither slows a front running
+    along it (a channel one point wide, where every covered point is held) nor lets
+    die-off eat the patch from the wall.
+    """
+    ny, nx = phi.shape
+    p = phi[j, i]
+    def value(a, b):
+        v = phi[a, b]
+        if v <= wd[a, b] + 1e-9 * h:
+            return min(v, p - h), False
+        return v, True
+
+    def water(a, b):
+        return 0 <= a < ny and 0 <= b < nx and layer[a, b] == 0
+
+    back = 0.0
+    fwd = 0.0
+    has_m = water(j - dj, i - di)
+    has_p = water(j + dj, i + di)
+    if has_m:
+        vm, free_m = value(j - dj, i - di)
+        back = (p - vm) / h
+    if has_p:
+        vp, free_p = value(j + dj, i + di)
+        fwd = (vp - p) / h
+    if has_m and has_p and free_m and free_p:
+        c = (vp - 2.0 * p + vm) / h
+        if water(j - 2 * dj, i - 2 * di):
+            vmm, free_mm = value(j - 2 * dj, i - 2 * di)
+            if free_mm:
+                back += 0.5 * _minmod((p - 2.0 * vm + vmm) / h, c)
+        if water(j + 2 * dj, i + 2 * di):
+            vpp, free_pp = value(j + 2 * dj, i + 2 * di)
+            if free_pp:
+                fwd -= 0.5 * _minmod(c, (vpp - 2.0 * vp + p) / h)
+    return back, fwd
+
+
+@njit(cache=True, parallel=PARALLEL)
+def grow(phi, out, layer, wd, tiles, growth, g_uniform, dx, dy, dt, width):
+    """Move the front along its normal: ``out = phi - dt * growth * |grad phi|`` on water.
+
+    The Godunov upwind gradient (Osher & Sethian) of ``phi_t + growth |grad phi| = 0``,
+    with second-order ENO slopes: the discretisation of an Eikonal front, with no
+    interpolation, so a step adds no diffusion, and a front runs through channels one
+    point wide, straight or staircase. A solid 4-neighbour is a wall: its slope is left
+    out (no flux through the wall face), so the shore neither feeds nor slows the front
+    (see :func:`_one_sided`; ``wd`` is the signed distance to the shore). Solid points
+    are copied.
+    """
+    ny, nx = phi.shape
+    for t in prange(tiles.shape[0]):
+        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        for j in range(j0, j1):
+            for i in range(i0, i1):
+                p = phi[j, i]
+                g = growth[0, 0] if g_uniform else growth[j, i]
+                if layer[j, i] != 0 or g == 0.0:
+                    out[j, i] = p
+                    continue
+                a, b = _one_sided(layer, phi, wd, j, i, 0, 1, dx)
+                sq = _godunov(g, a, b)
+                a, b = _one_sided(layer, phi, wd, j, i, 1, 0, dy)
+                sq += _godunov(g, a, b)
+                out[j, i] = min(max(p - dt * g * np.sqrt(sq), -width), width)
 
 
 @njit(cache=True, parallel=PARALLEL)
@@ -439,34 +488,20 @@ def copy_tiles(src, dst, tiles):
 
 
 @njit(cache=True, parallel=PARALLEL)
-def clamp_solid(phi, layer, tiles, solid_tiles, eps, width):
-    """Make phi > 0 on every solid point of the tiles: land is never covered.
+def intersect_water(phi, water_distance, tiles, width):
+    """Keep the patches to the water: ``phi = clip(max(phi, water_distance), +/- width)``.
 
-    A boundary solid point takes at least the mirror of its most covered water neighbour,
-    so that a patch against the shore ends half-way between the last water point and the
-    first land point, where the shore is.
+    ``water_distance`` is the signed distance to the shore (negative on water), so a
+    patch is the intersection of phi <= 0 with the water: land is never covered, and a
+    patch pressed against the shore ends on the wall face with a distance to it, which
+    a later step reads as clear water beyond the face.
     """
     ny, nx = phi.shape
     for t in prange(tiles.shape[0]):
-        if solid_tiles[tiles[t, 0], tiles[t, 1]] == 0:
-            continue
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(j0, j1):
             for i in range(i0, i1):
-                k = layer[j, i]
-                if k == 0:
-                    continue
-                v = max(phi[j, i], eps)
-                if k == 1:
-                    if i > 0 and layer[j, i - 1] == 0:
-                        v = max(v, -phi[j, i - 1])
-                    if i < nx - 1 and layer[j, i + 1] == 0:
-                        v = max(v, -phi[j, i + 1])
-                    if j > 0 and layer[j - 1, i] == 0:
-                        v = max(v, -phi[j - 1, i])
-                    if j < ny - 1 and layer[j + 1, i] == 0:
-                        v = max(v, -phi[j + 1, i])
-                phi[j, i] = min(v, width)
+                phi[j, i] = min(max(phi[j, i], water_distance[j, i], -width), width)
 
 
 @njit(cache=True, parallel=PARALLEL)
@@ -488,8 +523,8 @@ def active_tiles(phi, tiles, width, flags):
 
 
 @njit(cache=True, parallel=PARALLEL)
-def gradient_error(phi, tiles, dx, dy, near):
-    """Mean of ||grad(phi)| - 1| over the points with |phi| < ``near`` (0 when none)."""
+def gradient_error(phi, tiles, dx, dy, lo, hi):
+    """Mean of ||grad(phi)| - 1| over the points with ``lo <= |phi| < hi`` (0 when none)."""
     ny, nx = phi.shape
     total = 0.0
     count = 0
@@ -497,13 +532,33 @@ def gradient_error(phi, tiles, dx, dy, near):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(max(j0, 1), min(j1, ny - 1)):
             for i in range(max(i0, 1), min(i1, nx - 1)):
-                if abs(phi[j, i]) >= near:
+                a = abs(phi[j, i])
+                if a < lo or a >= hi:
                     continue
                 gx = (phi[j, i + 1] - phi[j, i - 1]) / (2.0 * dx)
                 gy = (phi[j + 1, i] - phi[j - 1, i]) / (2.0 * dy)
                 total += abs(np.sqrt(gx * gx + gy * gy) - 1.0)
                 count += 1
     return total / count if count else 0.0
+
+
+@njit(cache=True)
+def touches_land(phi, layer, tiles, solid_tiles):
+    """Whether a covered water point on the tiles has a solid 4-neighbour."""
+    ny, nx = phi.shape
+    for t in range(tiles.shape[0]):
+        if solid_tiles[tiles[t, 0], tiles[t, 1]] == 0:
+            continue
+        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        for j in range(j0, j1):
+            for i in range(i0, i1):
+                if layer[j, i] != 0 or phi[j, i] > 0.0:
+                    continue
+                if ((i > 0 and layer[j, i - 1] != 0) or (i < nx - 1 and layer[j, i + 1] != 0)
+                        or (j > 0 and layer[j - 1, i] != 0)
+                        or (j < ny - 1 and layer[j + 1, i] != 0)):
+                    return True
+    return False
 
 
 @njit(cache=True)

@@ -13,9 +13,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ._kernels import TILE, is_held
+from ._kernels import TILE
 
-__all__ = ["reinit_tiles", "covered_area"]
+__all__ = ["reinit_tiles", "covered_area", "label_areas"]
 
 
 @njit(cache=True)
@@ -94,7 +94,7 @@ def _quad_segments(p00, p10, p11, p01, seg, ex, ey, cut):
 
 
 @njit(cache=True)
-def reinit_tiles(phi, work, tiles, mask, dx, dy, width, shore, dux, duy, d_uniform, hold):
+def reinit_tiles(phi, work, tiles, mask, dx, dy, width, keep):
     """Replace phi on the tiles by the signed distance to its own zero contour.
 
     Parameters
@@ -111,11 +111,11 @@ def reinit_tiles(phi, work, tiles, mask, dx, dy, width, shore, dux, duy, d_unifo
         Spacing in metres.
     width : float
         Band half-width in metres; distances are clamped to it.
-    shore, dux, duy, d_uniform
-        Shore codes and drift (see :func:`_kernels.is_held`).
-    hold : bool
-        When True, a covered water point that the drift holds against the shore keeps its
-        value if that is more negative, so that a patch held there does not fade.
+    keep : float
+        Points nearer than ``keep`` (metres) to the front keep their value:
+        redistancing only the outer band never moves the front, nor rounds the thin
+        filaments and corners that lie within ``keep`` of it (0: every point is
+        redistanced).
     """
     ny, nx = phi.shape
     for t in range(tiles.shape[0]):
@@ -156,12 +156,43 @@ def reinit_tiles(phi, work, tiles, mask, dx, dy, width, shore, dux, duy, d_unifo
         for j in range(j0, min(j0 + TILE, ny)):
             for i in range(i0, min(i0 + TILE, nx)):
                 d = np.sqrt(work[j, i])
-                if phi[j, i] > 0.0:
-                    phi[j, i] = d
-                elif not (hold and is_held(shore, dux, duy, d_uniform, j, i)):
-                    phi[j, i] = -d
-                else:
-                    phi[j, i] = min(phi[j, i], -d)
+                if d < keep:
+                    continue
+                phi[j, i] = d if phi[j, i] > 0.0 else -d
+
+
+@njit(cache=True)
+def _quad_area(p0, p1, p2, p3, px, py):
+    """Covered fraction (phi <= 0) of a unit quad with corner values counter-clockwise.
+
+    The quad is clipped by its marching-squares interface (linear crossings on its
+    edges); ``px``, ``py`` are scratch arrays of 8.
+    """
+    p = (p0, p1, p2, p3)
+    nin = (p0 <= 0.0) + (p1 <= 0.0) + (p2 <= 0.0) + (p3 <= 0.0)
+    if nin == 4:
+        return 1.0
+    if nin == 0:
+        return 0.0
+    cx = (0.0, 1.0, 1.0, 0.0)
+    cy = (0.0, 0.0, 1.0, 1.0)
+    m = 0
+    for k in range(4):
+        a = p[k]
+        b = p[(k + 1) % 4]
+        if a <= 0.0:
+            px[m] = cx[k]
+            py[m] = cy[k]
+            m += 1
+        if (a <= 0.0) != (b <= 0.0):
+            f = a / (a - b)
+            px[m] = cx[k] + f * (cx[(k + 1) % 4] - cx[k])
+            py[m] = cy[k] + f * (cy[(k + 1) % 4] - cy[k])
+            m += 1
+    area = 0.0
+    for k in range(m):
+        area += px[k] * py[(k + 1) % m] - px[(k + 1) % m] * py[k]
+    return 0.5 * abs(area)
 
 
 @njit(cache=True)
@@ -171,32 +202,31 @@ def covered_area(phi, dx, dy):
     total = 0.0
     px = np.empty(8)
     py = np.empty(8)
-    cx = (0.0, 1.0, 1.0, 0.0)
-    cy = (0.0, 0.0, 1.0, 1.0)
     for j in range(ny - 1):
         for i in range(nx - 1):
-            p = (phi[j, i], phi[j, i + 1], phi[j + 1, i + 1], phi[j + 1, i])
-            nin = (p[0] <= 0.0) + (p[1] <= 0.0) + (p[2] <= 0.0) + (p[3] <= 0.0)
-            if nin == 4:
-                total += 1.0
-                continue
-            if nin == 0:
-                continue
-            m = 0
-            for k in range(4):
-                a = p[k]
-                b = p[(k + 1) % 4]
-                if a <= 0.0:
-                    px[m] = cx[k]
-                    py[m] = cy[k]
-                    m += 1
-                if (a <= 0.0) != (b <= 0.0):
-                    f = a / (a - b)
-                    px[m] = cx[k] + f * (cx[(k + 1) % 4] - cx[k])
-                    py[m] = cy[k] + f * (cy[(k + 1) % 4] - cy[k])
-                    m += 1
-            area = 0.0
-            for k in range(m):
-                area += px[k] * py[(k + 1) % m] - px[(k + 1) % m] * py[k]
-            total += 0.5 * abs(area)
+            total += _quad_area(phi[j, i], phi[j, i + 1], phi[j + 1, i + 1], phi[j + 1, i],
+                                px, py)
     return total * dx * dy
+
+
+@njit(cache=True)
+def label_areas(phi, labels, n, dx, dy):
+    """Covered area (m^2) of each label, as :func:`covered_area` measures it.
+
+    Each quad's covered part goes to the label of its first covered corner that has one
+    (``labels`` > 0 on covered points); returns an array of ``n + 1`` areas (index 0:
+    quads whose covered corners carry no label).
+    """
+    ny, nx = phi.shape
+    out = np.zeros(n + 1)
+    px = np.empty(8)
+    py = np.empty(8)
+    for j in range(ny - 1):
+        for i in range(nx - 1):
+            a = _quad_area(phi[j, i], phi[j, i + 1], phi[j + 1, i + 1], phi[j + 1, i],
+                           px, py)
+            if a == 0.0:
+                continue
+            k = max(labels[j, i], labels[j, i + 1], labels[j + 1, i + 1], labels[j + 1, i])
+            out[k] += a * dx * dy
+    return out

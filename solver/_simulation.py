@@ -11,26 +11,39 @@ from scipy import ndimage
 
 from . import _band, _kernels
 from ._checks import check_field, float_dtype
+from ._congestion import Congestion
 from ._domain import Domain
 from ._errors import SolverError
+from ._bspline import prefilter
+from ._record import AreaRecord
 from ._reinit import covered_area, reinit_tiles
 
-__all__ = ["Simulation", "Scheme"]
+__all__ = ["Simulation", "Scheme", "Walls"]
 
 Scheme = Literal["cubic", "bilinear"]
 SCHEMES = ("cubic", "bilinear")
+Walls = Literal["congestion", "paper"]
+WALLS = ("congestion", "paper")
 
-#: Least half-width of the narrow band in cells: the cubic stencil (2), the normal (1) and
-#: a step's reach.
-BAND_CELLS = 5
-#: Most cells that growth moves the front in one step.
-GROWTH_CELLS = 1.0
+#: Least half-width of the narrow band in cells: the cubic stencil (2), the Godunov
+#: stencil (1) and a step's reach.
+BAND_CELLS = 7
+#: Most cells that growth moves the front in one step (the explicit Godunov scheme is
+#: stable up to 1 / sqrt(2)).
+GROWTH_CELLS = 0.5
 #: Bisections that lengthen a step shortened for a drift callable's changing speed.
 BISECTIONS = 4
-#: Reinitialise when the mean of ||grad(phi)| - 1| next to the front exceeds this.
-REINIT_TOL = 0.1
-#: Solid layers into which phi is extrapolated before each step (the stencils' reach).
+#: Redistance the outer band when the mean of ||grad(phi)| - 1| there exceeds this.
+REINIT_TOL = 0.5
+#: Cells around the front whose values a redistance never moves.
+KEEP_CELLS = 3.0
+#: Solid layers into which phi is extended before each step (the stencils' reach).
 SOLID_LAYERS = 4
+#: Tile rings around the band on which the B-spline coefficients are computed.
+HALO = 2
+#: Most cells a mat's free front is moved out in a step to give back the area the step
+#: lost (the area record's bound).
+RESTORE_CELLS = 0.25
 
 Drift = tuple[float, float] | tuple[np.ndarray, np.ndarray] | Callable[[float], tuple]
 
@@ -47,22 +60,19 @@ class _DriftField(NamedTuple):
 class Simulation:
     """A patch level set on a :class:`Domain`, moved by equation 4 of the paper.
 
-    ``u = growth * n + drift`` with ``n = grad(phi) / |grad(phi)|``, transported
-    semi-Lagrangian (equation 5): each point is traced back through the drift and then
-    through the growth where it came from, both with a midpoint (second-order) rule, and
-    phi is interpolated there with Catmull-Rom bicubic (or the paper's bilinear). Solid
-    walls follow equations 6-8 (zero velocity inside the solid, the wall-normal component
-    mirrored on its boundary points, the tangential one kept); phi is extrapolated into
-    the solid for the normal, then land is made clear water (positive, the mirror of
-    the shore's water points) for the transport and after it, so land is never covered
-    and never emits a patch; a shore point that the drift pulls off the land takes its
-    own drift (not the wall's mirrored one), so a patch leaves the shore whole; a
-    water point that the drift pushes onto the shore keeps its patch (it is held there,
-    slides along the shore with the drift's tangential part and spreads along it with
-    growth instead of vanishing). Backtraces and their stencils keep to their side of
-    walls one point thick, straight or diagonal, at any Courant number. phi is kept a
-    signed distance by reinitialisation that keeps the front's sub-cell position, and only
-    a narrow band of 8 x 8 tiles around the front is touched, so that a step costs what
+    ``phi_t + u . grad(phi) + growth |grad(phi)| = 0``: the front drifts with ``u`` and
+    grows along its normal. Each step splits the two: growth by the Godunov upwind scheme
+    (the Eikonal front's own discretisation, with no flux through wall faces), then the
+    drift semi-Lagrangian (equation 5) with the midpoint rule, interpolated by a cubic
+    B-spline on prefiltered coefficients (or the paper's bilinear). Solid walls follow
+    equations 6-8 (zero velocity inside the solid, the wall-normal component mirrored on
+    its boundary points, the tangential one kept); on top of them, with
+    ``walls="congestion"``, a patch in contact with land is a mat that cannot be pushed
+    into it (the drift is projected so that nothing flows through the wall faces, see
+    docs/model.md). After each step phi is intersected with the water (``phi >=``
+    :attr:`Domain.water_distance`), so land is never covered. phi is kept a signed
+    distance in the outer band only, never within three cells of the front; only a
+    narrow band of 8 x 8 tiles around the front is touched, so that a step costs what
     the front costs, not the grid; beyond the band phi is clamped to +/- :attr:`width`.
 
     Parameters
@@ -73,25 +83,27 @@ class Simulation:
     phi0 : ndarray, shape (ny, nx)
         Initial level set, negative inside the patches (for example from
         :func:`seeds_to_phi`); float32 is kept as float32, anything else becomes float64.
-        It is reinitialised to a signed distance and made positive on land.
+        It is reinitialised to a signed distance and intersected with the water.
     growth : float or ndarray (ny, nx), optional
         Normal speed of the front in m/s; negative for die-off.
     drift : pair, pair of arrays (ny, nx), or callable, optional
         Advection velocity ``(ux, uy)`` in m/s, or ``drift(t) -> (ux, uy)`` (either form)
         for forcing that changes in time; it is sampled at the middle of each step.
     cfl : float, optional
-        Courant number: a step moves the front at most ``cfl`` cells, and at most one
-        cell through growth (the normal's backtrace is only good within the level sets'
-        curvature, and the band's edge follows the front a cell per step). In (0, 10].
+        Courant number: a step drifts the front at most ``cfl`` cells (the fastest drift
+        in the band), and grows it at most half a cell. In (0, 10].
     reinit_every : int, optional
-        Steps between checks of the distance property near the front: when the mean of
-        ``||grad(phi)| - 1|`` there exceeds 0.1, phi is reinitialised (0: never).
+        Steps between checks of the distance property in the outer band (0: never).
     scheme : {"cubic", "bilinear"}, optional
-        Interpolation of the backtrace: Catmull-Rom bicubic (default) or the paper's
-        bilinear, kept for comparison.
+        Interpolation of the backtrace: cubic B-spline (default) or the paper's bilinear,
+        kept for comparison.
     max_dt : float, optional
         Longest step in seconds (for example the time resolution of a drift callable that
         may be still at times); by default unlimited.
+    walls : {"congestion", "paper"}, optional
+        ``"congestion"`` (default): patches touching land are mats that the drift cannot
+        push into it; ``"paper"``: the paper's wall rule alone, under which a patch
+        drifted onto the shore is lost there (kept for comparison).
 
     Attributes
     ----------
@@ -103,7 +115,7 @@ class Simulation:
     time : float
         Seconds since the start.
     steps, reinits : int
-        Steps taken and reinitialisations done.
+        Steps taken and redistances done.
     width : float
         Half-width of the narrow band in metres.
 
@@ -123,6 +135,7 @@ class Simulation:
         reinit_every: int = 4,
         scheme: Scheme = "cubic",
         max_dt: float | None = None,
+        walls: Walls = "congestion",
     ) -> None:
         if not isinstance(domain, Domain):
             raise SolverError(f"domain must be a solver.Domain, got {type(domain).__name__}")
@@ -147,13 +160,15 @@ class Simulation:
         if scheme not in SCHEMES:
             raise SolverError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
         self.scheme = scheme
+        if walls not in WALLS:
+            raise SolverError(f"walls must be one of {WALLS}, got {walls!r}")
+        self.walls = walls
         if max_dt is None:
             max_dt = np.inf
         elif not (isinstance(max_dt, int | float) and np.isfinite(max_dt) and max_dt > 0):
             raise SolverError(f"max_dt must be a number of seconds > 0, got {max_dt!r}")
         self.max_dt = float(max_dt)
         self._growth, self._g_uniform = check_field(growth, "growth", shape, self.dtype)
-        self._gmax = float(np.abs(self._growth).max())
         self._drift_fn: Callable[[float], tuple] | None = None
         self._drift_memo: dict[float, _DriftField] = {}
         if callable(drift):
@@ -177,12 +192,20 @@ class Simulation:
         self._vtk_phi = grid.GetPointData().GetArray("phi")
         self.phi = np.asarray(grid.point_data["phi"]).reshape(shape)
         self._work = np.zeros(shape, dtype=self.dtype)
+        self._coef = np.zeros(shape, dtype=self.dtype)
         self._ux = np.zeros(shape, dtype=self.dtype)
         self._uy = np.zeros(shape, dtype=self.dtype)
-        self._vx = np.zeros(shape, dtype=self.dtype)
-        self._vy = np.zeros(shape, dtype=self.dtype)
         self._layer = domain.layer
-        self._shore = domain.shore
+        self._water = np.ascontiguousarray(
+            np.clip(domain.water_distance, -self.width, self.width), dtype=self.dtype
+        )
+        self._congestion = None
+        self._record = None
+        if walls == "congestion" and domain.solid.any():
+            self._congestion = Congestion()
+            self._record = AreaRecord(domain.solid, self._water, domain.spacing,
+                                      int(np.ceil(self.cfl)) + 2, RESTORE_CELLS * self._h,
+                                      self.width)
         # Tiles holding solid points, and those within a step's reach of one.
         nty, ntx = _band.tile_shape(shape)
         pad = np.zeros((nty * _kernels.TILE, ntx * _kernels.TILE), dtype=bool)
@@ -196,21 +219,14 @@ class Simulation:
         np.clip(arr, -self.width, self.width, out=self.phi)
         tiles = _band.all_tiles(shape)
         self._flags = np.ones(_band.tile_shape(shape), dtype=np.uint8)
-        none = np.zeros((1, 1), dtype=self.dtype)
-        reinit_tiles(self.phi, self._work, tiles, self._flags, dx, dy, self.width,
-                     self._shore, none, none, True, False)
-        _kernels.clamp_solid(self.phi, self._layer, tiles, self._solid_tiles, self._eps,
-                             self.width)
+        reinit_tiles(self.phi, self._work, tiles, self._flags, dx, dy, self.width, 0.0)
+        _kernels.intersect_water(self.phi, self._water, tiles, self.width)
         _kernels.active_tiles(self.phi, tiles, self.width, self._flags)
         self._tiles = tiles  # a superset of the active tiles, for the next band
         self._mark = np.zeros_like(self._flags)
         self.time = 0.0
         self.steps = 0
         self._vtk_phi.Modified()
-
-    @property
-    def _eps(self) -> float:
-        return 1e-3 * self._h
 
     def _check_drift(self, value: object, name: str) -> _DriftField:
         """Validate a drift value; return it with its largest speed (computed once)."""
@@ -257,16 +273,19 @@ class Simulation:
         return hit
 
     def _speed(self, t: float) -> float:
-        return self._gmax + self._drift_at(t).speed
+        """Largest drift speed in the band at time ``t``."""
+        d = self._drift_at(t)
+        return float(np.sqrt(_kernels.band_speed2(d.ux, d.uy, d.uniform, self._tiles)))
 
     def stable_dt(self, limit: float = np.inf) -> float:
         """Return the CFL-limited step from the current time, at most ``limit`` seconds.
 
-        A callable drift is sampled at the start, middle and end of the step, and the step
-        shortened until the Courant number holds at all three (then lengthened again by a
-        few bisections, as far as it still holds). Growth moves the front by at most one
-        cell per step. When nothing moves, the step is ``limit`` (or ``max_dt``, or one
-        hour).
+        The drift's speed is its largest in the band around the front (the only place
+        where it moves anything). A callable drift is sampled at the start, middle and end
+        of the step, and the step shortened until the Courant number holds at all three
+        (then lengthened again by a few bisections, as far as it still holds). Growth
+        moves the front by at most half a cell per step. When nothing moves, the step is
+        ``limit`` (or ``max_dt``, or one hour).
 
         Parameters
         ----------
@@ -280,8 +299,9 @@ class Simulation:
         """
         t = self.time
         dt = min(limit, self.max_dt)
-        if self._gmax > 0:
-            dt = min(dt, GROWTH_CELLS * self._h / self._gmax)
+        gmax = _kernels.band_max_abs(self._growth, self._g_uniform, self._tiles)
+        if gmax > 0:
+            dt = min(dt, GROWTH_CELLS * self._h / gmax)
         if self._drift_fn is None:
             speed = self._speed(t)
             return min(dt, self.cfl * self._h / speed) if speed > 0 else min(dt, 3600.0)
@@ -337,54 +357,98 @@ class Simulation:
     def _step(self, dt: float) -> None:
         dx, dy = self.domain.spacing
         drift = self._drift_at(self.time + 0.5 * dt)
-        dux, duy, d_uniform, _ = drift
         tiles = _kernels.grow_band(self._tiles, self._flags, self._rings, self._mark)
         if tiles.shape[0]:
             phi, work, layer = self.phi, self._work, self._layer
-            _kernels.extrapolate_into_solid(phi, layer, tiles, self._solid_tiles, SOLID_LAYERS)
-            _kernels.velocity(phi, layer, tiles, self._solid_tiles, dx, dy, self._growth,
-                              self._g_uniform,
-                              dux, duy, d_uniform, self.width, self._ux, self._uy,
-                              self._vx, self._vy)
-            # Transport reads land as clear water (the mirror of the shore's water
-            # points): a patch drifting off the shore leaves it.
-            _kernels.clamp_solid(phi, layer, tiles, self._solid_tiles, self._eps, self.width)
-            _kernels.advect(phi, work, self._ux, self._uy, self._vx, self._vy, layer,
-                            self._shore, tiles, self._near_solid, dx, dy, dt,
-                            self.scheme == "cubic", d_uniform, self.width)
+            # Mats (patches touching land) that the drift moves: projected, and recorded.
+            mats = (self._congestion is not None and drift.speed > 0.0
+                    and _kernels.touches_land(phi, layer, tiles, self._near_solid))
+            record = self._record if mats else None
+            if record is not None:
+                record.before_growth(phi)
+            elif self._record is not None:
+                self._record.reset()
+            _kernels.grow(phi, work, layer, self._water, tiles, self._growth, self._g_uniform,
+                          dx, dy, dt, self.width)
             _kernels.copy_tiles(work, phi, tiles)
+            self._extend_into_solid(tiles)
+            ux, uy, uniform = drift.ux, drift.uy, drift.uniform
+            if mats:
+                if record is not None:
+                    record.after_growth(phi, None if uniform else self._full(drift), dt)
+                ux, uy = self._project(drift)
+                uniform = False
+            _kernels.drift_velocity(layer, tiles, self._solid_tiles, ux, uy, uniform,
+                                    self.walls == "congestion", self._ux, self._uy)
+            cubic = self.scheme == "cubic"
+            if cubic:
+                prefilter(phi, self._coef, tiles, self._mark, HALO)
+            _kernels.advect(phi, self._coef, work, self._ux, self._uy, layer, self._water,
+                            tiles, self._near_solid, dx, dy, dt, cubic, uniform, self.width)
+            _kernels.copy_tiles(work, phi, tiles)
+            self._extend_into_solid(tiles)
+            if record is not None and record.after_drift(phi):
+                self._extend_into_solid(tiles)
             if self.reinit_every and (self.steps + 1) % self.reinit_every == 0:
-                err = _kernels.gradient_error(phi, tiles, dx, dy, 2.0 * self._h)
+                err = _kernels.gradient_error(phi, tiles, dx, dy, KEEP_CELLS * self._h,
+                                              self.width)
                 if err > REINIT_TOL:
-                    self._reinit(tiles, drift)
-            _kernels.clamp_solid(phi, layer, tiles, self._solid_tiles, self._eps, self.width)
+                    self._reinit(tiles, KEEP_CELLS * self._h)
             _kernels.active_tiles(phi, tiles, self.width, self._flags)
             self._vtk_phi.Modified()
         self._tiles = tiles
         self.time += dt
         self.steps += 1
 
-    def _reinit(self, tiles: np.ndarray, drift: _DriftField) -> None:
-        """Reinitialise phi on ``tiles`` (patches held by ``drift`` keep their depth)."""
+    @property
+    def restored(self) -> float:
+        """Area (m^2) that the mats' area record gave back (negative: took) so far."""
+        return 0.0 if self._record is None else self._record.restored
+
+    def _extend_into_solid(self, tiles: np.ndarray) -> None:
+        """Extend the water's phi across the shore as a distance, then keep it to the water.
+
+        The land then holds clear water: the distance to a patch's edge in the water, or
+        to the wall face where a patch covers the water up to it, so that stencils
+        reaching over the shore read what lies on their side.
+        """
+        _kernels.extrapolate_into_solid(self.phi, self._water, self._layer, tiles,
+                                        self._solid_tiles, SOLID_LAYERS)
+        _kernels.intersect_water(self.phi, self._water, tiles, self.width)
+
+    def _full(self, drift: _DriftField) -> tuple[np.ndarray, np.ndarray]:
+        shape = self.domain.shape
+        return np.broadcast_to(drift.ux, shape), np.broadcast_to(drift.uy, shape)
+
+    def _project(self, drift: _DriftField) -> tuple[np.ndarray, np.ndarray]:
+        """Return the drift with the congestion projection on the mats touching land."""
+        assert self._congestion is not None
+        ux, uy = self._full(drift)
+        dx, dy = self.domain.spacing
+        ux, uy, _ = self._congestion.project(self.phi, self.domain.solid, ux, uy, dx, dy)
+        return (np.ascontiguousarray(ux, dtype=self.dtype),
+                np.ascontiguousarray(uy, dtype=self.dtype))
+
+    def _reinit(self, tiles: np.ndarray, keep: float) -> None:
+        """Redistance phi on ``tiles``, keeping the values within ``keep`` of the front."""
         dx, dy = self.domain.spacing
         mask = self._mark
         mask[tiles[:, 0], tiles[:, 1]] = 1
-        reinit_tiles(self.phi, self._work, tiles, mask, dx, dy, self.width, self._shore,
-                     drift.ux, drift.uy, drift.uniform, True)
+        reinit_tiles(self.phi, self._work, tiles, mask, dx, dy, self.width, keep)
         mask[tiles[:, 0], tiles[:, 1]] = 0
-        _kernels.clamp_solid(self.phi, self._layer, tiles, self._solid_tiles, self._eps,
-                             self.width)
+        _kernels.intersect_water(self.phi, self._water, tiles, self.width)
         self.reinits += 1
 
     def reinitialize(self) -> None:
         """Reset phi near the front to the signed distance to its zero contour, now.
 
-        Steps do this by themselves when needed (see ``reinit_every``); the front's
+        Steps keep the outer band a distance by themselves (see ``reinit_every``) and
+        never move the values near the front; this resets those too. The front's
         sub-cell position is kept.
         """
         tiles = _kernels.grow_band(self._tiles, self._flags, self._rings, self._mark)
         if tiles.shape[0]:
-            self._reinit(tiles, self._drift_at(self.time))
+            self._reinit(tiles, 0.0)
             _kernels.active_tiles(self.phi, tiles, self.width, self._flags)
             self._tiles = tiles
             self._vtk_phi.Modified()
@@ -393,6 +457,10 @@ class Simulation:
         self, duration: float, on_step: Callable[[Simulation], object] | None = None
     ) -> int:
         """Advance by ``duration`` seconds in CFL-limited steps, ending exactly there.
+
+        The steps left are kept equal (the remaining time divided by the number of
+        stable steps it needs), so that how a run is cut into calls does not leave
+        slivers of steps that a single call would not take.
 
         Parameters
         ----------
@@ -413,7 +481,9 @@ class Simulation:
         end = self.time + float(duration)
         n = 0
         while end - self.time > 1e-9 * max(1.0, abs(end)):
-            dt = self.stable_dt(end - self.time)
+            left = end - self.time
+            dt = self.stable_dt(left)
+            dt = left / np.ceil(left / dt * (1.0 - 1e-9))
             self._step(dt)
             n += 1
             if end - self.time <= 1e-9 * max(1.0, abs(end)):
@@ -448,15 +518,15 @@ class Simulation:
         return self.domain.grid.contour([0.0], scalars="phi", method="contour")
 
     def velocity(self) -> tuple[np.ndarray, np.ndarray]:
-        """Return the last step's velocity, drift plus growth (equation 4, with the walls).
+        """Return the last step's drift velocity, with the walls and the mats' projection.
 
         Returns
         -------
         ux, uy : ndarray (ny, nx)
             New arrays in m/s, valid near the front only (the narrow band); zero or
-            stale elsewhere.
+            stale elsewhere. Growth moves the front along its normal on top of it.
         """
-        return self._ux + self._vx, self._uy + self._vy
+        return self._ux.copy(), self._uy.copy()
 
     def __repr__(self) -> str:
         return (

@@ -254,3 +254,44 @@ def test_rasterize_limit_from_environment(monkeypatch):
     monkeypatch.setenv("BLOOMFRONT_MAX_CELLS", "lots")
     with pytest.raises(GISError, match=r"BLOOMFRONT_MAX_CELLS='lots' in the environment"):
         rasterize(square_outline(), cells=100)
+
+
+def test_rasterize_keeps_a_diagonal_channel_4_connected():
+    """Two basins joined by a one-cell-wide diagonal channel: one 4-connected water body."""
+    from scipy import ndimage
+
+    from gis.rasterize import project_rings, water_fraction
+
+    # two 0.04-degree squares joined corner to corner by a diagonal channel 0.0011 degrees
+    # (about 115 m, one cell of the 100-cell grid) wide
+    d, g, c = 0.04, 0.02, 0.0011 / np.sqrt(2)
+    ring = np.array(
+        [(0, 0), (d, 0), (d, d - c), (d + g + c, d + g), (2 * d + g, d + g)]
+        + [(2 * d + g, 2 * d + g), (d + g, 2 * d + g), (d + g, d + g + c), (d - c, d), (0, d)]
+    )
+    outline = Outline(((ring + [120.0, 31.0], ()),), source="channel")
+    four = ndimage.generate_binary_structure(2, 1)
+    solid, spacing, origin = rasterize(outline, cells=100)
+    assert ndimage.label(~solid, structure=four)[1] == 1
+    # the majority rule alone leaves the channel as cells touching at corners only
+    p = Projection.for_outline(outline)
+    fraction = water_fraction(project_rings(outline, p), solid.shape, spacing, origin, 5)
+    majority = fraction < 0.5
+    assert ndimage.label(~majority, structure=np.ones((3, 3), bool))[1] == 1
+    assert ndimage.label(~majority, structure=four)[1] > 5
+    # only land cells of the channel became water, a cell per corner join
+    assert (solid <= majority).all() and 0 < (majority & ~solid).sum() < 20
+    area = (~solid).sum() * spacing**2
+    assert area / geodesic_area(outline) == pytest.approx(1.0, abs=0.02)
+
+
+def test_rasterize_keeps_basins_apart_across_a_diagonal_land_strip():
+    """Two squares meeting only at a corner (no water between): they stay two bodies."""
+    from scipy import ndimage
+
+    d = 0.05
+    a = np.array([[0, 0], [d, 0], [d, d], [0, d]]) + [120.0, 31.0]
+    b = a + [d + 0.0004, d + 0.0004]
+    solid, _, _ = rasterize(Outline(((a, ()), (b, ())), source="two"), cells=100)
+    four = ndimage.generate_binary_structure(2, 1)
+    assert ndimage.label(~solid, structure=four)[1] == 2

@@ -174,3 +174,22 @@ def test_sizes_and_render_options():
     assert opts.bloom_color == (1.0, 0.0, 0.0)
     assert opts.camera == "top"
     assert opts.bloom_opacity == 0.85 and opts.front_color == (0.95, 0.85, 0.1)  # defaults
+
+
+def test_seed_map_min_patch_is_a_length_with_a_default():
+    base = 'duration = "1 h"\n[lake]\nlake_at = [120.2, 31.2]\n[seed_map]\nfile = "b.png"\n'
+
+    def load(extra=""):
+        return parse_scenario(tomllib.loads(base + extra), source="t.toml")
+
+    assert load().seed_map.min_patch == 250.0
+    assert load('min_patch = "0.5 km"\n').seed_map.min_patch == 500.0
+    assert load('min_patch = "0 m"\n').seed_map.min_patch == 0.0
+    with pytest.raises(ScenarioError, match=r"seed_map\.min_patch = -10 m is out of range"):
+        load('min_patch = "-10 m"\n')
+    with pytest.raises(
+        ScenarioError, match=r"seed_map\.min_patch = '5 s': unknown length unit 's'"
+    ):
+        load('min_patch = "5 s"\n')
+    with pytest.raises(ScenarioError, match=r"unknown key 'min_patches'; did you mean"):
+        load('min_patches = "5 m"\n')

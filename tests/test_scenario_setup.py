@@ -182,3 +182,32 @@ def test_image_without_world_file_needs_a_width(tmp_path):
     assert domain.spacing[0] == pytest.approx(200.0)
     assert (projection.lon0, projection.lat0) == (120.0, 31.0)
     assert 0.2 < (~domain.solid).mean() < 0.5  # the square is (24/40)^2 = 0.36 of the image
+
+
+def test_seed_map_cleaning_is_reported(grid, tmp_path):
+    """A big square bloom plus a 100 m speck: the speck goes, and the start says so."""
+    import json
+
+    from app.setup import initial_start
+
+    domain, projection, _ = grid
+    square = [[120.1, 31.1], [120.2, 31.1], [120.2, 31.2], [120.1, 31.2], [120.1, 31.1]]
+    s = 0.001  # about 100 m: narrower than min_patch
+    speck = [[120.3, 31.3], [120.3 + s, 31.3], [120.3 + s, 31.3 + s], [120.3, 31.3 + s]]
+    bloom = {"type": "MultiPolygon", "coordinates": [[square], [speck + [speck[0]]]]}
+    (tmp_path / "bloom.geojson").write_text(json.dumps(bloom))
+    extra = '[seed_map]\nfile = "bloom.geojson"\nmin_patch = "300 m"\n'
+    phi, start = initial_start(scenario(extra, tmp=tmp_path), domain, projection)
+    assert start.min_patch == 300.0 and start.work_spacing == pytest.approx((75.0, 75.0))
+    speck_m2 = (s * 111.32e3 * np.cos(np.radians(31.3))) * (s * 110.9e3)
+    # the speck, and a few pixels of the square's corners and staircase edges
+    assert 0.4 * speck_m2 < start.removed_m2 < 1.6 * speck_m2 + 1e-3 * start.map_area_m2
+    assert start.area_m2 == pytest.approx(start.map_area_m2 - start.removed_m2, rel=0.01)
+    assert (phi == initial_phi(scenario(extra, tmp=tmp_path), domain, projection)).all()
+    x, y = projection.forward(120.3 + s / 2, 31.3 + s / 2)
+    i, j = (round(float(v)) for v in domain.index_of(x, y))
+    assert phi[j, i] > 0  # the speck is gone
+    # cleaning off: the speck stays in the map's area
+    off = initial_start(scenario(extra.replace("300 m", "0 m"), tmp=tmp_path), domain, projection)
+    assert off[1].removed_m2 == 0.0  # on a third of a cell: the map area within a few %
+    assert off[1].map_area_m2 == pytest.approx(start.map_area_m2, rel=0.03)

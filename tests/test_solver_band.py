@@ -79,22 +79,26 @@ def test_memory_is_a_few_full_grid_arrays():
 
 def test_steps_reinitialise_a_sheared_patch_without_moving_its_front():
     # A shear u = a (y - yc) squeezes the level sets (|grad phi| drifts from 1) but maps
-    # the circle exactly: (x, y) came from (x - a (y - yc) t, y).
+    # the circle exactly: (x, y) came from (x - a (y - yc) t, y). Redistancing keeps the
+    # outer band a distance and never touches the values within three cells of the front.
     n, a, t = 96, 0.02, 60.0
     domain = solver.Domain(np.zeros((n, n), dtype=bool), 1.0)
     x, y = domain.coordinates()
     xx, yy = np.meshgrid(x, y)
     drift = (a * (yy - 48.0), np.zeros((n, n)))
     phi0 = solver.seeds_to_phi(domain, [(48.0, 48.0, 14.0)])
-    errors = {}
+    outer, inner = {}, {}
     for every in (0, 2):
         sim = solver.Simulation(domain, phi0, drift=drift, reinit_every=every)
         sim.advance(t)
         gy, gx = np.gradient(sim.phi)
-        near = np.abs(sim.phi) < 2.0
-        errors[every] = np.mean(np.abs(np.hypot(gx, gy)[near] - 1.0))
+        error = np.abs(np.hypot(gx, gy) - 1.0)
+        far = (np.abs(sim.phi) >= 3.5) & (np.abs(sim.phi) < 6.0)
+        outer[every] = error[far].mean()
+        inner[every] = error[np.abs(sim.phi) < 2.0].mean()
         pts = sim.front().points
         back = pts[:, 0] - a * (pts[:, 1] - 48.0) * t
         assert np.abs(np.hypot(back - 48.0, pts[:, 1] - 48.0) - 14.0).max() < 0.2
         assert (sim.reinits > 0) == (every > 0)
-    assert errors[0] > 0.2 and errors[2] < 0.02
+    assert outer[0] > 0.2 and outer[2] < 0.15
+    assert inner[2] == pytest.approx(inner[0], abs=0.02)

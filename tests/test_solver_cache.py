@@ -48,7 +48,7 @@ def test_a_second_process_loads_the_kernels_instead_of_compiling():
     out = subprocess.run([sys.executable, "-c", RUN], capture_output=True, text=True,
                          check=True, timeout=120)
     stats = json.loads(out.stdout.strip().splitlines()[-1])
-    assert {"advect", "velocity", "reinit_tiles", "covered_area"} <= stats.keys()
+    assert {"advect", "grow", "drift_velocity", "reinit_tiles", "covered_area"} <= stats.keys()
     missed = {name: s for name, s in stats.items() if s[1]}
     assert not missed, f"compiled again in a new process: {missed}"
     assert all(hits > 0 for hits, _ in stats.values())

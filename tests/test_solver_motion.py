@@ -153,13 +153,15 @@ def test_drift_arrays_are_honoured():
 def test_advance_ends_exactly_and_calls_on_step():
     domain = _open_lake(n=40)
     phi0 = solver.seeds_to_phi(domain, [(20.0, 20.0, 5.0)])
-    sim = solver.Simulation(domain, phi0, growth=0.1, drift=(0.05, 0.0), cfl=0.5)
+    sim = solver.Simulation(domain, phi0, growth=0.1, drift=(0.05, 0.0), cfl=0.2)
     seen = []
     n = sim.advance(7.3, on_step=lambda s: seen.append(s.time))
     assert sim.time == 7.3 and n == len(seen) and seen[-1] == 7.3
-    assert np.all(np.diff(seen) > 0)
+    # The steps are equal: 7.3 s in the fewest steps of at most 0.2 cell / 0.05 m/s = 4 s.
+    np.testing.assert_allclose(np.diff([0.0, *seen]), 7.3 / 2)
     dt = sim.stable_dt()
-    assert dt == pytest.approx(0.5 * 1.0 / 0.15)
+    # Drift: cfl cells per step; growth: half a cell per step (the Godunov scheme's limit).
+    assert dt == pytest.approx(min(0.2 * 1.0 / 0.05, 0.5 * 1.0 / 0.1))
     assert sim.step() == pytest.approx(dt)
     assert sim.step(0.25) == 0.25
     assert sim.time == pytest.approx(7.3 + dt + 0.25)
@@ -241,8 +243,8 @@ def test_covered_area_is_exact_for_a_straight_front():
 
 
 def test_steps_keep_the_courant_number_of_a_drift_that_speeds_up():
-    # The drift callable is sampled across each step: no step moves the front more than
-    # cfl cells at the fastest sampled speed, nor more than a cell by growth.
+    # The drift callable is sampled across each step: no step drifts the front more than
+    # cfl cells at the fastest sampled speed, nor grows it more than half a cell.
     h, cfl, growth = 2.0, 0.8, 0.05
     domain = _open_lake(n=64, h=h)
     phi0 = solver.seeds_to_phi(domain, [(40.0, 64.0, 8.0)])
@@ -256,8 +258,11 @@ def test_steps_keep_the_courant_number_of_a_drift_that_speeds_up():
     sim.advance(30.0, on_step=lambda s: times.append(s.time))
     t0, t1 = np.array(times[:-1]), np.array(times[1:])
     dt = t1 - t0
-    assert np.all(dt * (growth + speed(t1)) <= cfl * h * (1 + 1e-9))
-    assert np.all(dt * growth <= h)
-    assert np.all(dt[:-1] * (growth + speed(t1[:-1])) > 0.7 * cfl * h)  # not needlessly short
+    assert np.all(dt * speed(t1) <= cfl * h * (1 + 1e-9))
+    assert np.all(dt * growth <= 0.5 * h * (1 + 1e-9))
+    reach = np.maximum(dt * speed(t1) / (cfl * h), dt * growth / (0.5 * h))
+    # Not needlessly short: advance evens out the steps left, which costs at most half of
+    # the stable step when only one or two remain.
+    assert np.all(reach[:-1] > 0.5) and np.median(reach) > 0.7
     cx, _, _ = _circle_fit(sim)
     assert cx == pytest.approx(40.0 + 0.02 * (30.0 + 30.0**2 / 2), abs=0.1 * h)

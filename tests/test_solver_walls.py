@@ -36,23 +36,45 @@ def test_onshore_drift_never_covers_land_and_the_patch_survives(growth):
     domain, solid = _bay()
     phi0 = solver.seeds_to_phi(domain, [(500.0 + 80.0, 1000.0 + 60.0, 20.0)])
     sim = solver.Simulation(domain, phi0, growth=growth, drift=(1.0, 0.2))
+    a0 = sim.covered_area()
     lowest = []
     sim.advance(300.0, on_step=lambda s: lowest.append(s.phi[solid].min()))
     assert min(lowest) > 0.0
     shore = sim.phi[:, 89] <= 0
     assert shore.any(), "the patch vanished into the land"
-    assert sim.covered_area() > 0.0
-    # Nothing of the patch is left in open water far from the shore.
-    assert not (sim.phi[:, :80] <= 0).any()
+    # Scum pushed onto the shore piles up there: without growth it keeps its area (a
+    # mat that cannot enter the land), with growth it gains, with die-off it loses.
+    area = sim.covered_area()
+    if growth == 0.0:
+        assert area == pytest.approx(a0, rel=0.05)
+    elif growth > 0.0:
+        assert area > a0
+    else:
+        assert 0.0 < area < a0
+
+
+def test_the_papers_wall_rule_alone_loses_a_patch_pushed_onshore():
+    # walls="paper" (equations 6-8 only) is kept for comparison: the body of the patch
+    # keeps its full onshore drift and is lost at the shore, where the mat is not.
+    domain, solid = _bay()
+    phi0 = solver.seeds_to_phi(domain, [(500.0 + 80.0, 1000.0 + 60.0, 20.0)])
+    areas = {}
+    for walls in ("paper", "congestion"):
+        sim = solver.Simulation(domain, phi0, drift=(1.0, 0.2), walls=walls)
+        a0 = sim.covered_area()
+        sim.advance(300.0)
+        assert (sim.phi[solid] > 0).all()
+        areas[walls] = sim.covered_area() / a0
+    assert areas["paper"] < 0.5 < 0.95 < areas["congestion"]
 
 
 def test_a_patch_held_at_the_shore_spreads_along_it():
     domain, solid = _bay()
     phi0 = solver.seeds_to_phi(domain, [(500.0 + 150.0, 1000.0 + 60.0, 12.0)])
     sim = solver.Simulation(domain, phi0, growth=0.05, drift=(1.0, 0.0))
-    sim.advance(100.0)
+    sim.advance(20.0)
     rows0 = np.nonzero(sim.phi[:, 89] <= 0)[0]
-    sim.advance(200.0)
+    sim.advance(20.0)
     rows1 = np.nonzero(sim.phi[:, 89] <= 0)[0]
     assert rows0.size and rows1.size > rows0.size + 4
     assert rows1.min() < rows0.min() and rows1.max() > rows0.max()
@@ -69,10 +91,13 @@ def test_growth_against_an_island_stops_at_its_shore():
     # The patch has wrapped round the island: covered water on its far (east) side.
     assert (sim.phi[8:14, 47] <= 0).any()
     # The front stays on the water side of the island's shore, half-way between its
-    # points (x 580-590, y 1016-1026) and the water points around them.
+    # points (x 580-590, y 1016-1026) and the water points around them. (Marching squares
+    # cut a convex corner of the shore by up to 0.09 cell, 0.17 m here: the patch covers
+    # the water up to the shore, whose signed distance is round at a corner.)
     pts = sim.front().points
-    inside = ((pts[:, 0] > 579.0 + 1e-6) & (pts[:, 0] < 591.0 - 1e-6)
-              & (pts[:, 1] > 1015.0 + 1e-6) & (pts[:, 1] < 1027.0 - 1e-6))
+    cut = 0.1 * 2.0
+    inside = ((pts[:, 0] > 579.0 + cut) & (pts[:, 0] < 591.0 - cut)
+              & (pts[:, 1] > 1015.0 + cut) & (pts[:, 1] < 1027.0 - cut))
     assert not inside.any()
     assert (np.abs(pts[:, 0] - 579.0) < 0.05).any()  # it does reach the west shore
 
@@ -104,7 +129,8 @@ def test_wall_velocity_is_the_papers_boundary_condition():
     # keeps v (slip); with water to its south (B), v = -v(south) and u is kept.
     domain, solid = _bay()
     seeds = [(500.0 + 170.0, 1000.0 + 60.0, 10.0), (500.0 + 150.0, 1000.0 + 108.0, 6.0)]
-    sim = solver.Simulation(domain, solver.seeds_to_phi(domain, seeds), drift=(0.7, 0.3))
+    sim = solver.Simulation(domain, solver.seeds_to_phi(domain, seeds), drift=(0.7, 0.3),
+                            walls="paper")
     sim.step()
     ux, uy = sim.velocity()
     j = 30

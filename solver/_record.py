@@ -1,0 +1,192 @@
+"""The area record of mats: a bounded safeguard against the slow loss of a pressed patch.
+
+A drift step moves a mat (a patch touching land) with a velocity that the congestion
+projection keeps out of the land, so only growth and the drift's divergence should change
+its area. The discrete steps still lose a little where a mat is a few cells thick or meets
+a staircase shore. :class:`AreaRecord` keeps, for each patch, the area it should have:
+growth adds what it grew (measured on the step's growth pass), the drift's divergence its
+share; a patch inherits the record of the patches it overlaps after a step (merges add up,
+a split shares by area). A mat off its record has its free front moved out (or in) by the
+difference, at most ``cap`` metres a step. Free patches (not touching land) are left alone,
+and so are points held at the shore.
+
+Areas are measured as :meth:`Simulation.covered_area` measures them (each grid quad clipped
+by its marching-squares interface, given to the patch of its covered corners), on a box
+around the patches.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from ._reinit import label_areas
+
+__all__ = ["AreaRecord"]
+
+_FOUR = ndimage.generate_binary_structure(2, 1)
+
+
+def _box(phi: np.ndarray, reach: int) -> tuple[slice, slice] | None:
+    """The rows and columns holding covered points, widened by ``reach``."""
+    rows = np.flatnonzero((phi <= 0.0).any(axis=1))
+    if rows.size == 0:
+        return None
+    cols = np.flatnonzero((phi[rows[0]: rows[-1] + 1] <= 0.0).any(axis=0))
+    ny, nx = phi.shape
+    return (slice(max(rows[0] - reach, 0), min(rows[-1] + reach + 1, ny)),
+            slice(max(cols[0] - reach, 0), min(cols[-1] + reach + 1, nx)))
+
+
+class AreaRecord:
+    """The area each patch should have, carried from step to step.
+
+    Parameters
+    ----------
+    solid : ndarray of bool (ny, nx)
+        Land.
+    water_distance : ndarray (ny, nx)
+        The solver's clamp (signed distance to the shore): points held at it stay.
+    spacing : (float, float)
+        (dx, dy) in metres.
+    reach : int
+        Cells a step may move a front (the box around the patches is widened by it).
+    cap : float
+        Most metres a front is moved in one step.
+    width : float
+        The band's clamp.
+    """
+
+    def __init__(
+        self,
+        solid: np.ndarray,
+        water_distance: np.ndarray,
+        spacing: tuple[float, float],
+        reach: int,
+        cap: float,
+        width: float,
+    ) -> None:
+        self.solid = solid
+        self.water_distance = water_distance
+        self.spacing = spacing
+        self.reach = int(reach)
+        self.cap = float(cap)
+        self.width = float(width)
+        self.restored = 0.0
+        self._window: tuple[slice, slice] | None = None
+        self._labels: np.ndarray | None = None
+        self._expected: np.ndarray | None = None
+
+    def reset(self) -> None:
+        """Forget the record (it starts again from the areas at the next step)."""
+        self._labels = None
+
+    def _label(self, phi: np.ndarray) -> bool:
+        window = _box(phi, 2 * self.reach)
+        if window is None:
+            self._labels = None
+            return False
+        covered = (phi[window] <= 0.0) & ~self.solid[window]
+        labels, n = ndimage.label(covered, structure=_FOUR)
+        self._window, self._labels = window, labels
+        return n > 0
+
+    def _areas(self, phi: np.ndarray, labels: np.ndarray) -> np.ndarray:
+        dx, dy = self.spacing
+        return label_areas(phi[self._window], labels, int(labels.max()), dx, dy)
+
+    def before_growth(self, phi: np.ndarray) -> None:
+        """Start a step: label the patches (when no record is carried) and their areas."""
+        if self._labels is None:
+            if not self._label(phi):
+                return
+            self._expected = self._areas(phi, self._labels)
+        # Growth moves a front at most half a cell: a point next to a patch is its own.
+        self._near = ndimage.maximum_filter(self._labels, size=3)
+        self._start = self._areas(phi, self._near)
+
+    def after_growth(
+        self, phi: np.ndarray, drift: tuple[np.ndarray, np.ndarray] | None, dt: float
+    ) -> None:
+        """Add to each patch's record what growth gave it, and the drift's divergence."""
+        if self._labels is None:
+            return
+        assert self._expected is not None
+        self._expected += self._areas(phi, self._near) - self._start
+        if drift is not None:
+            dx, dy = self.spacing
+            w = self._window
+            div = np.gradient(drift[0][w], dx, axis=1) + np.gradient(drift[1][w], dy, axis=0)
+            self._expected += dt * np.bincount(
+                self._labels.ravel(), weights=(div * dx * dy).ravel(),
+                minlength=self._expected.size)
+
+    def after_drift(self, phi: np.ndarray) -> float:
+        """End a step: carry the record to the new patches and bring mats back to it.
+
+        Parameters
+        ----------
+        phi : ndarray (ny, nx)
+            The level set after the step, changed in place where a mat is moved.
+
+        Returns
+        -------
+        float
+            The area given back (negative: taken) in m^2.
+        """
+        if self._labels is None:
+            return 0.0
+        assert self._expected is not None
+        old_labels, old_window, old_expected = self._labels, self._window, self._expected
+        if not self._label(phi):
+            return 0.0
+        labels, window = self._labels, self._window
+        n = int(labels.max())
+        # The old labels on the new window (windows may differ).
+        old = np.zeros_like(labels)
+        ys = slice(max(window[0].start, old_window[0].start),
+                   min(window[0].stop, old_window[0].stop))
+        xs = slice(max(window[1].start, old_window[1].start),
+                   min(window[1].stop, old_window[1].stop))
+        old[ys.start - window[0].start: ys.stop - window[0].start,
+            xs.start - window[1].start: xs.stop - window[1].start] = old_labels[
+            ys.start - old_window[0].start: ys.stop - old_window[0].start,
+            xs.start - old_window[1].start: xs.stop - old_window[1].start]
+        area = self._areas(phi, labels)
+        both = (labels > 0) & (old > 0)
+        key = np.unique(old[both].astype(np.int64) * (n + 1) + labels[both])
+        parent, child = np.divmod(key, n + 1)
+        # A parent's record is shared by its children in proportion to their areas; a
+        # child of several parents (a merge) adds their shares.
+        total = np.bincount(parent, weights=area[child], minlength=old_expected.size)
+        share = area[child] / np.maximum(total[parent], 1e-300)
+        expected = area.copy()  # a patch from nowhere starts its record now
+        inherited = np.bincount(child, weights=old_expected[parent] * share, minlength=n + 1)
+        has_parent = np.bincount(child, minlength=n + 1) > 0
+        expected[has_parent] = inherited[has_parent]
+        self._expected = expected
+        p = phi[window]
+        water = ~self.solid[window]
+        touching = (labels > 0) & ndimage.binary_dilation(self.solid[window], structure=_FOUR)
+        mat = np.zeros(n + 1, dtype=bool)
+        mat[np.unique(labels[touching])] = True
+        mat[0] = False
+        miss = np.where(mat, expected - area, 0.0)
+        miss[np.abs(miss) <= 1e-6 * expected] = 0.0  # rounding, not a loss or a gain
+        if not miss.any():
+            return 0.0
+        dx, dy = self.spacing
+        h = np.sqrt(dx * dy)
+        near = ndimage.maximum_filter(labels, size=3)
+        # Points that move the front: in the ramp |phi| < h/2, not held at the shore.
+        free = water & (p > self.water_distance[window] + 1e-6 * h)
+        ramp = free & (np.abs(p) < 0.5 * h)
+        slope = np.bincount(near[ramp], minlength=n + 1) * (dx * dy) / h  # d area / d shift
+        shift = np.where(slope > 0, miss / np.maximum(slope, 1e-300), 0.0)
+        shift = np.clip(shift, -self.cap, self.cap)
+        shift[0] = 0.0
+        move = free & (shift[near] != 0) & (p < 0.5 * h + self.cap)
+        p[move] = np.clip(p[move] - shift[near[move]], -self.width, self.width)
+        given = float(np.sum(shift * slope))
+        self.restored += given
+        return given

@@ -105,8 +105,9 @@ def covered_polygons(phi: np.ndarray, solid: np.ndarray | None, spacing, origin)
     """Return the region phi <= 0 as polygons with holes, in the grid's metres.
 
     The boundary is the phi = 0 contour (linear interpolation between grid points, marching
-    squares with the nesting of outer rings and holes resolved by contourpy); land cells
-    count as uncovered and the grid's edge closes rings that reach it.
+    squares with the nesting of outer rings and holes resolved by contourpy); land points
+    count as uncovered (phi at least half a cell there) and the grid's edge closes rings
+    that reach it.
 
     Parameters
     ----------
@@ -132,7 +133,16 @@ def covered_polygons(phi: np.ndarray, solid: np.ndarray | None, spacing, origin)
     y = origin[1] + dy * np.arange(ny)
     z = phi
     if solid is not None:
-        z = np.where(solid, max(float(np.max(phi)), 0.0) + max(dx, dy), phi)
+        # Land takes at least half a cell and the mirror of its most covered water
+        # neighbour, so that the contour never crosses the wall face half-way between
+        # them. The solver's own phi already is so (the shore points of a patch that
+        # covers the water up to the shore hold minus half a cell), whatever phi is given.
+        water = np.where(solid, np.inf, phi)
+        pad = np.pad(water, 1, constant_values=np.inf)
+        nearest = np.minimum.reduce([pad[:-2, 1:-1], pad[2:, 1:-1], pad[1:-1, :-2],
+                                     pad[1:-1, 2:]])
+        floor = np.maximum(0.5 * min(dx, dy), -np.where(np.isfinite(nearest), nearest, 0.0))
+        z = np.where(solid, np.maximum(phi, floor), phi)
     if not np.any(z <= 0):
         return []
     lower = float(np.min(z)) - 1.0

@@ -29,7 +29,7 @@ __all__ = ["PARALLEL", "POLE", "prefilter", "evaluate", "stencil_has"]
 
 #: Run the rows (then the columns) of :func:`prefilter` on several threads. Off, as in
 #: :data:`solver._kernels.PARALLEL`: for a narrow band the threads cost more than they save.
-PARALLEL = False
+PARALLEL = True
 
 #: The pole of the cubic B-spline's direct (interpolation) filter.
 POLE = np.sqrt(3.0) - 2.0

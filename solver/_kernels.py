@@ -31,9 +31,11 @@ __all__ = [
     "grow_band",
     "max_speed2",
 ]
-#: Run the tile loops on several threads. Off: on a busy 2-core machine the threads cost
-#: more than they save for a narrow band (measured: 10 ms per parallel region).
-PARALLEL = False
+#: Run the tile loops on several threads (numba ``prange``): on 2 cores the growth pass
+#: of the observed-map front at 1000 cells takes 7 ms instead of 34 (benchmarks/step.py).
+PARALLEL = True
+#: Cells from the front within which growth takes second-order ENO slopes.
+ENO_CELLS = 3.0
 
 
 @njit(cache=True)
@@ -156,7 +158,7 @@ def walls(layer, tiles, solid_tiles, unilateral, ux, uy):
                     uy[j, i] = _mirror(uy[j + 1, i], -1.0, unilateral)
 
 
-@njit(cache=True, parallel=PARALLEL)
+@njit(cache=True)
 def band_speed2(ux, uy, uniform, tiles):
     """Largest ``ux**2 + uy**2`` over the tiles (the whole field when ``uniform``)."""
     if uniform:
@@ -173,7 +175,7 @@ def band_speed2(ux, uy, uniform, tiles):
     return best
 
 
-@njit(cache=True, parallel=PARALLEL)
+@njit(cache=True)
 def band_max_abs(a, uniform, tiles):
     """Largest ``|a|`` over the tiles (``|a[0, 0]|`` when ``uniform``)."""
     if uniform:
@@ -382,7 +384,7 @@ def advect(phi, coef, out, ux, uy, layer, wd, tiles, near_solid, dx, dy, dt, cub
                 out[j, i] = min(max(v, -width), width)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _godunov(g, a, b):
     """Upwind one-sided slopes ``a`` (backward) and ``b`` (forward): the squared term."""
     if g > 0.0:
@@ -394,56 +396,55 @@ def _godunov(g, a, b):
     return max(a * a, b * b)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _minmod(a, b):
     if a * b <= 0.0:
         return 0.0
     return a if abs(a) < abs(b) else b
 
 
-@njit(cache=True)
-def _one_sided(layer, phi, wd, j, i, dj, di, h):
-    """Backward and forward slopes of phi at water point (j, i) along (dj, di).
+@njit(cache=True, inline="always")
+def _seen(phi, wd, layer, j, i, p, h):
+    """The point (j, i) as the Godunov stencil of a water point holding ``p`` sees it.
 
-    Second-order ENO (Osher & Shu) where the points two away are water and free, first
-    order otherwise; a slope across a wall face is 0 (no flux through it). A neighbour
-    held at its distance to the shore (``phi == wd`` there: the patch covers it up to
-    the wall) lies inside the patch as far as the free front is concerned: it counts as
-    a point a cell behind this one, so that the shore neither slows a front running
-    along it (a channel one point wide, where every covered point is held) nor lets
-    die-off eat the patch from the wall.
+    Returns ``(value, kind)``: kind 0 off the grid or solid (a wall face: no flux through
+    it); 1 held at its distance to the shore (``phi <= wd``: the patch covers it up to
+    the wall), which lies inside the patch as far as the free front is concerned, so it
+    counts as a point a cell behind; 2 free.
     """
     ny, nx = phi.shape
+    if j < 0 or j >= ny or i < 0 or i >= nx or layer[j, i] != 0:
+        return 0.0, 0
+    v = phi[j, i]
+    if v <= wd[j, i] + 1e-9 * h:
+        return min(v, p - h), 1
+    return v, 2
+
+
+@njit(cache=True, inline="always")
+def _one_sided(layer, phi, wd, j, i, dj, di, h, eno):
+    """Backward and forward slopes of phi at water point (j, i) along (dj, di).
+
+    Second-order ENO (Osher & Shu) within ``eno`` of the front where the points two away
+    are water and free, first order otherwise (farther out only the band's edge moves);
+    a slope across a wall face is 0 (no flux through it). A held
+    neighbour (see :func:`_seen`) counts as a point a cell behind this one, so that the
+    shore neither slows a front running along it (a channel one point wide, where every
+    covered point is held) nor lets die-off eat the patch from the wall.
+    """
     p = phi[j, i]
-    def value(a, b):
-        v = phi[a, b]
-        if v <= wd[a, b] + 1e-9 * h:
-            return min(v, p - h), False
-        return v, True
-
-    def water(a, b):
-        return 0 <= a < ny and 0 <= b < nx and layer[a, b] == 0
-
-    back = 0.0
-    fwd = 0.0
-    has_m = water(j - dj, i - di)
-    has_p = water(j + dj, i + di)
-    if has_m:
-        vm, free_m = value(j - dj, i - di)
-        back = (p - vm) / h
-    if has_p:
-        vp, free_p = value(j + dj, i + di)
-        fwd = (vp - p) / h
-    if has_m and has_p and free_m and free_p:
+    vm, km = _seen(phi, wd, layer, j - dj, i - di, p, h)
+    vp, kp = _seen(phi, wd, layer, j + dj, i + di, p, h)
+    back = (p - vm) / h if km else 0.0
+    fwd = (vp - p) / h if kp else 0.0
+    if km == 2 and kp == 2 and abs(p) < eno:
         c = (vp - 2.0 * p + vm) / h
-        if water(j - 2 * dj, i - 2 * di):
-            vmm, free_mm = value(j - 2 * dj, i - 2 * di)
-            if free_mm:
-                back += 0.5 * _minmod((p - 2.0 * vm + vmm) / h, c)
-        if water(j + 2 * dj, i + 2 * di):
-            vpp, free_pp = value(j + 2 * dj, i + 2 * di)
-            if free_pp:
-                fwd -= 0.5 * _minmod(c, (vpp - 2.0 * vp + p) / h)
+        vmm, kmm = _seen(phi, wd, layer, j - 2 * dj, i - 2 * di, p, h)
+        if kmm == 2:
+            back += 0.5 * _minmod((p - 2.0 * vm + vmm) / h, c)
+        vpp, kpp = _seen(phi, wd, layer, j + 2 * dj, i + 2 * di, p, h)
+        if kpp == 2:
+            fwd -= 0.5 * _minmod(c, (vpp - 2.0 * vp + p) / h)
     return back, fwd
 
 
@@ -456,10 +457,11 @@ def grow(phi, out, layer, wd, tiles, growth, g_uniform, dx, dy, dt, width):
     interpolation, so a step adds no diffusion, and a front runs through channels one
     point wide, straight or staircase. A solid 4-neighbour is a wall: its slope is left
     out (no flux through the wall face), so the shore neither feeds nor slows the front
-    (see :func:`_one_sided`; ``wd`` is the signed distance to the shore). Solid points
-    are copied.
+    (see :func:`_one_sided`; ``wd`` is the signed distance to the shore). Solid points,
+    and points clamped alike with their 4-neighbours (nothing to move), are copied.
     """
     ny, nx = phi.shape
+    eno = ENO_CELLS * min(dx, dy)
     for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(j0, j1):
@@ -469,9 +471,14 @@ def grow(phi, out, layer, wd, tiles, growth, g_uniform, dx, dy, dt, width):
                 if layer[j, i] != 0 or g == 0.0:
                     out[j, i] = p
                     continue
-                a, b = _one_sided(layer, phi, wd, j, i, 0, 1, dx)
+                if (abs(p) >= width and 0 < i < nx - 1 and 0 < j < ny - 1
+                        and phi[j, i - 1] == p and phi[j, i + 1] == p
+                        and phi[j - 1, i] == p and phi[j + 1, i] == p):
+                    out[j, i] = p
+                    continue
+                a, b = _one_sided(layer, phi, wd, j, i, 0, 1, dx, eno)
                 sq = _godunov(g, a, b)
-                a, b = _one_sided(layer, phi, wd, j, i, 1, 0, dy)
+                a, b = _one_sided(layer, phi, wd, j, i, 1, 0, dy, eno)
                 sq += _godunov(g, a, b)
                 out[j, i] = min(max(p - dt * g * np.sqrt(sq), -width), width)
 

@@ -380,13 +380,15 @@ class Simulation:
                 uniform = False
             _kernels.drift_velocity(layer, tiles, self._solid_tiles, ux, uy, uniform,
                                     self.walls == "congestion", self._ux, self._uy)
-            cubic = self.scheme == "cubic"
-            if cubic:
-                prefilter(phi, self._coef, tiles, self._mark, HALO)
-            _kernels.advect(phi, self._coef, work, self._ux, self._uy, layer, self._water,
-                            tiles, self._near_solid, dx, dy, dt, cubic, uniform, self.width)
-            _kernels.copy_tiles(work, phi, tiles)
-            self._extend_into_solid(tiles)
+            if drift.speed > 0.0:
+                cubic = self.scheme == "cubic"
+                if cubic:
+                    prefilter(phi, self._coef, tiles, self._mark, HALO)
+                _kernels.advect(phi, self._coef, work, self._ux, self._uy, layer,
+                                self._water, tiles, self._near_solid, dx, dy, dt, cubic,
+                                uniform, self.width)
+                _kernels.copy_tiles(work, phi, tiles)
+                self._extend_into_solid(tiles)
             if record is not None and record.after_drift(phi):
                 self._extend_into_solid(tiles)
             if self.reinit_every and (self.steps + 1) % self.reinit_every == 0:

@@ -169,6 +169,7 @@ class Simulation:
             raise SolverError(f"max_dt must be a number of seconds > 0, got {max_dt!r}")
         self.max_dt = float(max_dt)
         self._growth, self._g_uniform = check_field(growth, "growth", shape, self.dtype)
+        self._grows = bool(np.any(self._growth != 0.0))
         self._drift_fn: Callable[[float], tuple] | None = None
         self._drift_memo: dict[float, _DriftField] = {}
         if callable(drift):
@@ -368,10 +369,11 @@ class Simulation:
                 record.before_growth(phi)
             elif self._record is not None:
                 self._record.reset()
-            _kernels.grow(phi, work, layer, self._water, tiles, self._growth, self._g_uniform,
-                          dx, dy, dt, self.width)
-            _kernels.copy_tiles(work, phi, tiles)
-            self._extend_into_solid(tiles)
+            # Strang splitting: half the growth, the drift, the other half (second order
+            # in time where growth and drift do not commute: at the shore, in sheared or
+            # changing drift). Without drift, growth is the whole step.
+            moving = drift.speed > 0.0
+            self._grow(tiles, 0.5 * dt if moving else dt)
             ux, uy, uniform = drift.ux, drift.uy, drift.uniform
             if mats:
                 if record is not None:
@@ -380,7 +382,7 @@ class Simulation:
                 uniform = False
             _kernels.drift_velocity(layer, tiles, self._solid_tiles, ux, uy, uniform,
                                     self.walls == "congestion", self._ux, self._uy)
-            if drift.speed > 0.0:
+            if moving:
                 cubic = self.scheme == "cubic"
                 if cubic:
                     prefilter(phi, self._coef, tiles, self._mark, HALO)
@@ -389,8 +391,14 @@ class Simulation:
                                 uniform, self.width)
                 _kernels.copy_tiles(work, phi, tiles)
                 self._extend_into_solid(tiles)
-            if record is not None and record.after_drift(phi):
-                self._extend_into_solid(tiles)
+            if record is not None:
+                if record.after_drift(phi):
+                    self._extend_into_solid(tiles)
+                record.before_growth(phi)
+            if moving:
+                self._grow(tiles, 0.5 * dt)
+            if record is not None:
+                record.after_growth(phi, None, 0.0)
             if self.reinit_every and (self.steps + 1) % self.reinit_every == 0:
                 err = _kernels.gradient_error(phi, tiles, dx, dy, KEEP_CELLS * self._h,
                                               self.width)
@@ -406,6 +414,16 @@ class Simulation:
     def restored(self) -> float:
         """Area (m^2) that the mats' area record gave back (negative: took) so far."""
         return 0.0 if self._record is None else self._record.restored
+
+    def _grow(self, tiles: np.ndarray, dt: float) -> None:
+        """Move the front along its normal for ``dt`` seconds (no-op without growth)."""
+        if not self._grows:
+            return
+        dx, dy = self.domain.spacing
+        _kernels.grow(self.phi, self._work, self._layer, self._water, tiles, self._growth,
+                      self._g_uniform, dx, dy, dt, self.width)
+        _kernels.copy_tiles(self._work, self.phi, tiles)
+        self._extend_into_solid(tiles)
 
     def _extend_into_solid(self, tiles: np.ndarray) -> None:
         """Extend the water's phi across the shore as a distance, then keep it to the water.

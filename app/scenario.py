@@ -506,6 +506,9 @@ class SolverSpec(_Section):
     max_dt : float, optional
         Longest step in seconds ("10 min"); by default half the time between samples of
         forcing that changes in time, else unlimited.
+    walls : {"congestion", "paper"}, optional
+        How the shore acts: patches touching land are mats that the drift cannot push into
+        it (default), or the paper's wall rule alone (kept for comparison).
     """
 
     SECTION: ClassVar[str] = "solver"
@@ -513,10 +516,16 @@ class SolverSpec(_Section):
     reinit_every: int | None = param(kind="int", lo=0, hi=100000)
     scheme: str | None = param(kind="str")
     max_dt: float | None = param(unit="time", lo=0.0, lo_open=True)
+    walls: str | None = param(kind="str")
 
     def _validate(self) -> None:
         if self.scheme is not None and self.scheme not in ("cubic", "bilinear"):
             raise ScenarioError(f'solver.scheme = {self.scheme!r}; use "cubic" or "bilinear"')
+        if self.walls is not None and self.walls not in ("congestion", "paper"):
+            raise ScenarioError(
+                f'solver.walls = {self.walls!r}; use "congestion" (mats kept at the shore) or '
+                '"paper" (the paper\'s wall rule alone)'
+            )
 
     def kwargs(self) -> dict[str, Any]:
         """Return the settings that were given, as keyword arguments."""

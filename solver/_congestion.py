@@ -487,6 +487,7 @@ class Congestion:
         ml = pyamg.ruge_stuben_solver(
             A,
             max_coarse=500,
+            coarse_solver="splu",  # the default pinv is a dense SVD of the coarse level
             presmoother=("gauss_seidel", {"sweep": "forward"}),
             postsmoother=("gauss_seidel", {"sweep": "backward"}),
         )

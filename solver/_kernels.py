@@ -46,43 +46,39 @@ def _bounds(tiles, t, ny, nx):
 
 
 @njit(cache=True, parallel=PARALLEL)
-def extrapolate_into_solid(phi, wd, layer, tiles, solid_tiles, nlayers):
-    """Extend phi into the first ``nlayers`` solid layers: clear water, as far as it is.
+def extrapolate_into_solid(phi, wd, layer, points, starts, width):
+    """Extend phi into the first solid layers: clear water, as far as it is.
 
-    Each solid point of layer k takes its own distance to the shore (``wd``, positive
-    on land) plus the mean, over its 4-neighbours of layer < k, of how far they are from
-    being covered up to the shore (``phi - wd`` there). Next to a patch that covers the
-    water up to the wall the land is clear from the wall face on; next to clear water it
-    is as far from the patch as that water plus the way to it, as a signed distance
-    grows, so that water drifting off the shore is clear by the distance it came.
-    ``solid_tiles`` flags the tiles that hold solid points; the others are skipped.
+    ``points`` (n, 2) lists the solid points of layers 1, 2, ... in that order, layer k
+    from ``starts[k - 1]`` to ``starts[k]``. Each takes its own distance to the shore
+    (``wd``, positive on land) plus the mean, over its 4-neighbours of a lower layer, of
+    how far they are from being covered up to the shore (``phi - wd`` there), at most
+    ``width``. Next to a patch that covers the water up to the wall the land is clear
+    from the wall face on; next to clear water it is as far from the patch as that water
+    plus the way to it, as a signed distance grows, so that water drifting off the shore
+    is clear by the distance it came. The cost follows the shore, not the grid.
     """
     ny, nx = phi.shape
-    for k in range(1, nlayers + 1):
-        for t in prange(tiles.shape[0]):
-            if solid_tiles[tiles[t, 0], tiles[t, 1]] == 0:
-                continue
-            j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
-            for j in range(j0, j1):
-                for i in range(i0, i1):
-                    if layer[j, i] != k:
-                        continue
-                    s = 0.0
-                    n = 0
-                    if i > 0 and layer[j, i - 1] < k:
-                        s += phi[j, i - 1] - wd[j, i - 1]
-                        n += 1
-                    if i < nx - 1 and layer[j, i + 1] < k:
-                        s += phi[j, i + 1] - wd[j, i + 1]
-                        n += 1
-                    if j > 0 and layer[j - 1, i] < k:
-                        s += phi[j - 1, i] - wd[j - 1, i]
-                        n += 1
-                    if j < ny - 1 and layer[j + 1, i] < k:
-                        s += phi[j + 1, i] - wd[j + 1, i]
-                        n += 1
-                    if n > 0:
-                        phi[j, i] = wd[j, i] + max(s / n, 0.0)
+    for k in range(1, starts.size):
+        for q in prange(starts[k - 1], starts[k]):
+            j = points[q, 0]
+            i = points[q, 1]
+            s = 0.0
+            n = 0
+            if i > 0 and layer[j, i - 1] < k:
+                s += phi[j, i - 1] - wd[j, i - 1]
+                n += 1
+            if i < nx - 1 and layer[j, i + 1] < k:
+                s += phi[j, i + 1] - wd[j, i + 1]
+                n += 1
+            if j > 0 and layer[j - 1, i] < k:
+                s += phi[j - 1, i] - wd[j - 1, i]
+                n += 1
+            if j < ny - 1 and layer[j + 1, i] < k:
+                s += phi[j + 1, i] - wd[j + 1, i]
+                n += 1
+            if n > 0:
+                phi[j, i] = min(wd[j, i] + max(s / n, 0.0), width)
 
 
 @njit(cache=True)

@@ -76,10 +76,17 @@ class AreaRecord:
         self._window: tuple[slice, slice] | None = None
         self._labels: np.ndarray | None = None
         self._expected: np.ndarray | None = None
+        self._near: np.ndarray | None = None
 
     def reset(self) -> None:
         """Forget the record (it starts again from the areas at the next step)."""
         self._labels = None
+        self._near = None
+
+    @property
+    def measuring(self) -> bool:
+        """Whether a growth measurement is open (since :meth:`before_growth`)."""
+        return self._near is not None
 
     def _label(self, phi: np.ndarray) -> bool:
         window = _box(phi, 2 * self.reach)
@@ -96,7 +103,7 @@ class AreaRecord:
         return label_areas(phi[self._window], labels, int(labels.max()), dx, dy)
 
     def before_growth(self, phi: np.ndarray) -> None:
-        """Start a step: label the patches (when no record is carried) and their areas."""
+        """Open a growth measurement: label the patches (when no record is carried yet)."""
         if self._labels is None:
             if not self._label(phi):
                 return
@@ -108,11 +115,13 @@ class AreaRecord:
     def after_growth(
         self, phi: np.ndarray, drift: tuple[np.ndarray, np.ndarray] | None, dt: float
     ) -> None:
-        """Add to each patch's record what growth gave it, and the drift's divergence."""
-        if self._labels is None:
+        """Close the growth measurement: add to each patch's record what growth gave it
+        since :meth:`before_growth`, and the drift's divergence over the next ``dt``."""
+        if self._labels is None or self._near is None:
             return
         assert self._expected is not None
         self._expected += self._areas(phi, self._near) - self._start
+        self._near = None
         if drift is not None:
             dx, dy = self.spacing
             w = self._window

@@ -11,7 +11,7 @@ crossed cells only, so its cost follows the front, not the grid.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from ._kernels import TILE
 
@@ -209,24 +209,30 @@ def covered_area(phi, dx, dy):
     return total * dx * dy
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
+def _quad_labels(phi, labels, area, owner):
+    ny, nx = phi.shape
+    for j in prange(ny - 1):
+        px = np.empty(8)
+        py = np.empty(8)
+        for i in range(nx - 1):
+            area[j, i] = _quad_area(phi[j, i], phi[j, i + 1], phi[j + 1, i + 1],
+                                    phi[j + 1, i], px, py)
+            owner[j, i] = max(labels[j, i], labels[j, i + 1], labels[j + 1, i + 1],
+                              labels[j + 1, i])
+
+
 def label_areas(phi, labels, n, dx, dy):
     """Covered area (m^2) of each label, as :func:`covered_area` measures it.
 
-    Each quad's covered part goes to the label of its first covered corner that has one
-    (``labels`` > 0 on covered points); returns an array of ``n + 1`` areas (index 0:
-    quads whose covered corners carry no label).
+    Each quad's covered part goes to the largest label among its corners (``labels`` > 0
+    on the patches' points); returns an array of ``n + 1`` areas (index 0: quads whose
+    corners carry no label).
     """
     ny, nx = phi.shape
-    out = np.zeros(n + 1)
-    px = np.empty(8)
-    py = np.empty(8)
-    for j in range(ny - 1):
-        for i in range(nx - 1):
-            a = _quad_area(phi[j, i], phi[j, i + 1], phi[j + 1, i + 1], phi[j + 1, i],
-                           px, py)
-            if a == 0.0:
-                continue
-            k = max(labels[j, i], labels[j, i + 1], labels[j + 1, i + 1], labels[j + 1, i])
-            out[k] += a * dx * dy
-    return out
+    if ny < 2 or nx < 2:
+        return np.zeros(n + 1)
+    area = np.empty((ny - 1, nx - 1))
+    owner = np.empty((ny - 1, nx - 1), dtype=labels.dtype)
+    _quad_labels(phi, labels, area, owner)
+    return np.bincount(owner.ravel(), weights=area.ravel(), minlength=n + 1) * (dx * dy)

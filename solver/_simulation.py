@@ -197,6 +197,10 @@ class Simulation:
         self._ux = np.zeros(shape, dtype=self.dtype)
         self._uy = np.zeros(shape, dtype=self.dtype)
         self._layer = domain.layer
+        # The solid points of the first layers, layer by layer, for the extension.
+        order = [np.argwhere(self._layer == k) for k in range(1, SOLID_LAYERS + 1)]
+        self._shore_points = np.ascontiguousarray(np.concatenate(order), dtype=np.int64)
+        self._shore_starts = np.cumsum([0] + [len(o) for o in order]).astype(np.int64)
         self._water = np.ascontiguousarray(
             np.clip(domain.water_distance, -self.width, self.width), dtype=self.dtype
         )
@@ -364,11 +368,13 @@ class Simulation:
             # Mats (patches touching land) that the drift moves: projected, and recorded.
             mats = (self._congestion is not None and drift.speed > 0.0
                     and _kernels.touches_land(phi, layer, tiles, self._near_solid))
+            # The record measures growth from the middle of one step to the middle of the
+            # next: both half passes in one measurement.
             record = self._record if mats else None
-            if record is not None:
-                record.before_growth(phi)
-            elif self._record is not None:
+            if record is None and self._record is not None:
                 self._record.reset()
+            elif record is not None and not record.measuring:
+                record.before_growth(phi)
             # Strang splitting: half the growth, the drift, the other half (second order
             # in time where growth and drift do not commute: at the shore, in sheared or
             # changing drift). Without drift, growth is the whole step.
@@ -397,8 +403,6 @@ class Simulation:
                 record.before_growth(phi)
             if moving:
                 self._grow(tiles, 0.5 * dt)
-            if record is not None:
-                record.after_growth(phi, None, 0.0)
             if self.reinit_every and (self.steps + 1) % self.reinit_every == 0:
                 err = _kernels.gradient_error(phi, tiles, dx, dy, KEEP_CELLS * self._h,
                                               self.width)
@@ -432,8 +436,8 @@ class Simulation:
         to the wall face where a patch covers the water up to it, so that stencils
         reaching over the shore read what lies on their side.
         """
-        _kernels.extrapolate_into_solid(self.phi, self._water, self._layer, tiles,
-                                        self._solid_tiles, SOLID_LAYERS)
+        _kernels.extrapolate_into_solid(self.phi, self._water, self._layer,
+                                        self._shore_points, self._shore_starts, self.width)
         _kernels.intersect_water(self.phi, self._water, tiles, self.width)
 
     def _full(self, drift: _DriftField) -> tuple[np.ndarray, np.ndarray]:

@@ -85,12 +85,24 @@ def test_forcing_script_reproduces_the_committed_files(tmp_path):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     module.write(tmp_path)
+    # The same numbers, not the same bits: another numpy may round the last ulp of a sine
+    # differently (seen with numpy 2.4.6). The .asc prints two decimals, so a value may
+    # round one unit of the last place either way; the .npz holds the floats themselves.
     asc = "taihu_growth.asc"
-    assert (tmp_path / asc).read_text() == (EXAMPLES / asc).read_text()
+    new_lines = (tmp_path / asc).read_text().splitlines()
+    old_lines = (EXAMPLES / asc).read_text().splitlines()
+    assert len(new_lines) == len(old_lines)
+    for new_line, old_line in zip(new_lines, old_lines, strict=True):
+        new_words, old_words = new_line.split(), old_line.split()
+        try:
+            np.testing.assert_allclose(np.array(new_words, float), np.array(old_words, float),
+                                       rtol=0.0, atol=0.0101)
+        except ValueError:  # a header line with a keyword
+            assert new_words == old_words
     with (
         np.load(tmp_path / "taihu_currents.npz") as new,
         np.load(EXAMPLES / "taihu_currents.npz") as old,
     ):
         assert sorted(new.files) == sorted(old.files)
         for key in new.files:
-            np.testing.assert_array_equal(new[key], old[key])
+            np.testing.assert_allclose(new[key], old[key], rtol=1e-9, atol=1e-12)

@@ -219,7 +219,7 @@ class SeedMapSpec(_Section):
     colormap : str
         Colormap of an index picture ("viridis"), or "none" for a black and white mask.
     min_patch : float
-        Cleaning length in metres ("250 m", the default; "0 m" turns cleaning off). The
+        Cleaning length in metres ("500 m", the default; "0 m" turns cleaning off). The
         map is cleaned on a fine working grid of its own (half a pixel) by a closing then
         an opening with a disc of diameter ``min_patch``: patches narrower than that are
         dropped and gaps narrower than that closed, on purpose, so that the start does
@@ -236,7 +236,7 @@ class SeedMapSpec(_Section):
     crs: str | None = param(kind="str")
     threshold: float | None = param(kind="float")
     colormap: str = param("viridis", kind="str")
-    min_patch: float = param(250.0, unit="length", lo=0.0, hi=1e5)
+    min_patch: float = param(500.0, unit="length", lo=0.0, hi=1e5)
 
     def _validate(self) -> None:
         if self.file is None:

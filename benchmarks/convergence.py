@@ -4,7 +4,7 @@ Run from the repository root::
 
     .venv/bin/python benchmarks/convergence.py            # every case
     .venv/bin/python benchmarks/convergence.py zalesak    # some: splits zalesak vortex
-                                                          # shore island discs channels
+                                                          # shore island discs channels map
 
 The cases are the ones of tests/test_solver_convergence.py and tests/test_solver_shore.py
 (imported from there, so the numbers and the tests cannot drift apart), at their standard
@@ -20,7 +20,9 @@ settings. It prints, per case, the measured numbers next to the tests' tolerance
   extent, land covered or not; with growth, area and the open-water area every 3 h;
 - island: area / start area after grazing an island (test: within 5 %);
 - discs: how many of the 1.2-cell discs are left after 2 h of 1-minute steps;
-- channels: cells per growth-cell taken through the 1-cell channels, against the path.
+- channels: cells per growth-cell taken through the 1-cell channels, against the path;
+- map: the observed bloom map of examples/taihu_bloom_map.toml at 500, 1000 and 1500 cells,
+  its area at the start and after the day (minutes: it runs last).
 
 A case that raises (a half-edited solver) prints the error and the others go on.
 """
@@ -166,6 +168,23 @@ def island() -> None:
           f"island covered: {sim.phi[solid].min() <= 0}")
 
 
+def observed_map() -> None:
+    # examples/taihu_bloom_map.toml (growth 15 m/h and drift for a day) at the issue's cells.
+    import dataclasses
+
+    from app import scenario, setup
+
+    base = scenario.load_scenario(ROOT / "examples" / "taihu_bloom_map.toml")
+    for cells in (500, 1000, 1500):
+        t0 = time.perf_counter()
+        case = setup.build_case(base.replace(grid=dataclasses.replace(base.grid, cells=cells)))
+        sim = case.simulation
+        start = sim.covered_area() / 1e6
+        sim.advance(float(case.output_times[-1]))
+        print(f"  {cells} cells: {start:.1f} -> {sim.covered_area() / 1e6:.1f} km^2 "
+              f"({sim.steps} steps, {time.perf_counter() - t0:.0f} s)")
+
+
 def discs() -> None:
     h, r = 20.0, 24.0
     domain = conv._open(64, 48, h)
@@ -207,7 +226,7 @@ def channels() -> None:
 
 
 CASES = {"splits": splits, "zalesak": zalesak, "vortex": vortex, "shore": shores,
-         "island": island, "discs": discs, "channels": channels}
+         "island": island, "discs": discs, "channels": channels, "map": observed_map}
 
 
 def main(argv: list[str]) -> int:

@@ -263,10 +263,12 @@ def read_bloom_map(
 
 
 #: Default ``min_patch`` (metres): the smallest bloom patch, and the widest gap between
-#: patches, that the cleaning of an observed map keeps apart. 250 m is a little over three
-#: pixels of the 75 m Gaofen-1 map: pixel noise goes, fronts and streaks of a few hundred
-#: metres stay.
-DEFAULT_MIN_PATCH = 250.0
+#: patches, that the cleaning of an observed map keeps apart. 500 m (a disc of radius
+#: 250 m) is about seven pixels of the 75 m Gaofen-1 map: pixel noise and single-pixel
+#: streaks go, so that growth along the edge converges as the grid is refined (the start
+#: and the day's end of examples/taihu_bloom_map.toml agree within about 1 % at 500, 1000
+#: and 1500 cells; with 250 m the ends differ by 4 %).
+DEFAULT_MIN_PATCH = 500.0
 #: Most cells of the fine working grid the map is cleaned on (bounds its memory).
 _MAX_WORK_CELLS = 16_000_000
 
@@ -464,7 +466,7 @@ def read_bloom_phi(
     origin : tuple of float
         Centre of cell ``[0, 0]``.
     min_patch : float
-        Cleaning length in metres (default :data:`DEFAULT_MIN_PATCH`, 250 m): patches
+        Cleaning length in metres (default :data:`DEFAULT_MIN_PATCH`, 500 m): patches
         narrower than this are dropped, gaps narrower than this closed; 0 cleans nothing.
     threshold : float, optional
         The index cut (see :func:`bloom_pixels`).

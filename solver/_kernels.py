@@ -114,8 +114,10 @@ def drift_velocity(layer, tiles, solid_tiles, dux, duy, d_uniform, unilateral, u
 
 @njit(cache=True)
 def _mirror(u, into, unilateral):
-    """The wall's value for a water neighbour's normal component ``u`` (``into``: its sign
-    towards the land)."""
+    """Return the wall's value for a water neighbour's normal component ``u``.
+
+    ``into`` is the sign of a component towards the land.
+    """
     if unilateral and u * into <= 0.0:
         return u
     return -u
@@ -401,7 +403,7 @@ def _minmod(a, b):
 
 @njit(cache=True, inline="always")
 def _seen(phi, wd, layer, j, i, p, h):
-    """The point (j, i) as the Godunov stencil of a water point holding ``p`` sees it.
+    """Return the point (j, i) as the Godunov stencil of a water point holding ``p`` sees.
 
     Returns ``(value, kind)``: kind 0 off the grid or solid (a wall face: no flux through
     it); 1 held at its distance to the shore (``phi <= wd``: the patch covers it up to

@@ -28,7 +28,7 @@ _FOUR = ndimage.generate_binary_structure(2, 1)
 
 
 def _box(phi: np.ndarray, reach: int) -> tuple[slice, slice] | None:
-    """The rows and columns holding covered points, widened by ``reach``."""
+    """Return the rows and columns holding covered points, widened by ``reach``."""
     rows = np.flatnonzero((phi <= 0.0).any(axis=1))
     if rows.size == 0:
         return None
@@ -115,8 +115,11 @@ class AreaRecord:
     def after_growth(
         self, phi: np.ndarray, drift: tuple[np.ndarray, np.ndarray] | None, dt: float
     ) -> None:
-        """Close the growth measurement: add to each patch's record what growth gave it
-        since :meth:`before_growth`, and the drift's divergence over the next ``dt``."""
+        """Close the growth measurement and add it to each patch's record.
+
+        What growth gave each patch since :meth:`before_growth`, and the drift's
+        divergence over the next ``dt``.
+        """
         if self._labels is None or self._near is None:
             return
         assert self._expected is not None

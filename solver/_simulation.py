@@ -10,11 +10,11 @@ import pyvista as pv
 from scipy import ndimage
 
 from . import _band, _kernels
+from ._bspline import prefilter
 from ._checks import check_field, float_dtype
 from ._congestion import Congestion
 from ._domain import Domain
 from ._errors import SolverError
-from ._bspline import prefilter
 from ._record import AreaRecord
 from ._reinit import covered_area, reinit_tiles
 

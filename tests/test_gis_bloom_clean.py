@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gis import GISError, Projection
-from gis.bloom import DEFAULT_MIN_PATCH, clean_bloom, read_bloom_phi
+from gis.bloom import clean_bloom, read_bloom_phi
 
 
 def disc_with_specks(n=400, h=10.0, radius=1200.0, seed=1):
@@ -73,8 +73,9 @@ def test_read_bloom_phi_of_an_image_laid_over_the_grid():
     for n in (40, 80, 120):
         dx = 4000.0 / n
         origin = (-2000.0 + dx / 2, -2000.0 + dx / 2)
-        start = read_bloom_phi((disc | specks)[::-1], p, (n, n), dx, origin, colormap=None)
-        assert start.phi.shape == (n, n) and start.min_patch == DEFAULT_MIN_PATCH
+        start = read_bloom_phi((disc | specks)[::-1], p, (n, n), dx, origin, colormap=None,
+                               min_patch=250.0)  # the specks' scale
+        assert start.phi.shape == (n, n) and start.min_patch == 250.0
         assert start.work_spacing == pytest.approx((10.0, 10.0))
         assert start.removed_m2 == pytest.approx(np.count_nonzero(specks) * 100.0, rel=0.02)
         areas.append(np.count_nonzero(start.phi <= 0) * dx * dx)
@@ -104,7 +105,7 @@ def test_observed_map_start_converges_with_the_grid():
         phi, bloom = initial_start(case, domain, projection)
         dx, dy = domain.spacing
         areas.append(np.count_nonzero(phi <= 0) * dx * dy / 1e6)
-        assert bloom.min_patch == 250.0 and bloom.removed_m2 > 0 and bloom.added_m2 > 0
+        assert bloom.min_patch == 500.0 and bloom.removed_m2 > 0 and bloom.added_m2 > 0
         assert not (phi[domain.solid] <= 0).any()  # no bloom on land
     assert max(areas) / min(areas) < 1.03, areas
     assert bloom.area_m2 / 1e6 == pytest.approx(np.mean(areas), rel=0.03)

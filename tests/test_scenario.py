@@ -182,8 +182,8 @@ def test_seed_map_min_patch_is_a_length_with_a_default():
     def load(extra=""):
         return parse_scenario(tomllib.loads(base + extra), source="t.toml")
 
-    assert load().seed_map.min_patch == 250.0
-    assert load('min_patch = "0.5 km"\n').seed_map.min_patch == 500.0
+    assert load().seed_map.min_patch == 500.0
+    assert load('min_patch = "0.25 km"\n').seed_map.min_patch == 250.0
     assert load('min_patch = "0 m"\n').seed_map.min_patch == 0.0
     with pytest.raises(ScenarioError, match=r"seed_map\.min_patch = -10 m is out of range"):
         load('min_patch = "-10 m"\n')

@@ -337,9 +337,10 @@ def advect(phi, coef, out, ux, uy, layer, wd, tiles, near_solid, dx, dy, dt, cub
     Land holds clear water (see :func:`intersect_water`), so a patch drifting off the
     shore leaves it. Near land, feet do not jump walls (:func:`_no_jump`) and the values
     keep to their side (:func:`_water_side`); a midpoint in land takes the point's own
-    velocity rather than the wall's mirrored one; and a point whose foot lies in water
-    within a mat pressed against the shore (:func:`_held_cell`) stays covered up to the
-    shore: the land's clear water is read only where the drift brings it off the land.
+    velocity rather than the wall's mirrored one; and a point whose foot lies within a
+    mat pressed against the shore (:func:`_held_cell`), no nearer to the land than the
+    point itself, stays covered up to the shore: the land's clear water is read only
+    where the drift brings water off the land.
     """
     ny, nx = phi.shape
     sx = dt / dx
@@ -374,11 +375,10 @@ def advect(phi, coef, out, ux, uy, layer, wd, tiles, near_solid, dx, dy, dt, cub
                 if near:
                     x0, y0 = _no_jump(layer, float(i), float(j), x0, y0)
                 v = _sample(phi, coef, layer, x0, y0, cubic, near)
-                if near and layer[j, i] == 0 and wd[j, i] < v:
-                    fi = min(max(int(x0 + 0.5), 0), nx - 1)
-                    fj = min(max(int(y0 + 0.5), 0), ny - 1)
-                    if layer[fj, fi] == 0 and _held_cell(phi, wd, layer, x0, y0, tol):
-                        v = wd[j, i]
+                if (near and layer[j, i] == 0 and wd[j, i] < v
+                        and _bilinear(wd, x0, y0) <= wd[j, i]
+                        and _held_cell(phi, wd, layer, x0, y0, tol)):
+                    v = wd[j, i]
                 out[j, i] = min(max(v, -width), width)
 
 

@@ -9,28 +9,27 @@ drifts, with land and islands as solid walls.
 ...                         growth=0.01, drift=(0.005, 0.0))
 >>> sim.advance(3600.0)  # doctest: +SKIP
 
-Choices, and why:
+Choices, and why (docs/model.md has the model, its numbers and its limits):
 
-- Transport is semi-Lagrangian (equation 5) with a Catmull-Rom bicubic interpolation by
-  default: third order, one pass over a 4 x 4 stencil, and no extra arrays (BFECC would
-  need three passes and two more full-grid arrays for a similar order). The paper's
-  bilinear scheme stays available (``scheme="bilinear"``); it loses about 12 % of a
-  notched disc's area in one rigid turn where the cubic loses under 1 %.
-- The backtrace is split: through the drift with the midpoint rule (second order in time,
-  the drift callable sampled at mid-step), then through the growth velocity where the
-  point came from, also midpoint. A growing patch drifted far in one step so stays exact.
-- Reinitialisation measures each point's exact distance to the marching-squares segments
-  of the front (a numba scatter from the crossed cells, so its cost follows the front).
-  It keeps the sub-cell position of the front; it runs only when the mean of
-  ``||grad phi| - 1|`` near the front exceeds 0.1, because every reinitialisation rounds
-  sharp corners a little.
-- Walls: the paper's rule (zero velocity inside the solid, the wall-normal component
-  mirrored on its boundary points). phi is extended into the solid for the normal, but
-  the transport reads land as clear water, so a shore never emits a patch; a patch
-  pushed onshore is held (slides along the shore, never leaves through it), one drifted
-  offshore leaves it whole, and backtraces and interpolation keep to their side of
-  walls one point thick (straight or diagonal), however long the step.
-- Kernels are numba ``@njit(cache=True)``: compiled once, then loaded from the cache.
+- Each step is split (Strang): half the growth, the drift, the other half. Growth is the
+  Godunov upwind scheme with ENO slopes (the Eikonal front's own discretisation: no
+  interpolation, so no diffusion, and fronts run through channels one cell wide).
+- The drift is semi-Lagrangian (equation 5), midpoint backtrace, interpolated by a cubic
+  B-spline on prefiltered coefficients: Catmull-Rom's leading error is odd in the foot's
+  cell fraction, a phase error that steps add up; the B-spline has none. The paper's
+  bilinear scheme stays available (``scheme="bilinear"``).
+- A patch is the intersection of ``phi <= 0`` with the water: phi is kept at least the
+  signed distance to the shore, so land is never covered, and a patch covering the water
+  up to the shore ends on the wall face; land holds clear water as far as it is.
+- Walls: the paper's rule (``walls="paper"``), or by default the congestion model on top
+  of it: a patch touching land is a mat that the drift cannot push into the land (the
+  drift projected on it, p >= 0, no flux through the wall faces), guarded by an area
+  record, so scum driven onto a shore piles up along it and leaves it whole.
+- The outer band is redistanced when it drifts from a distance; values within three cells
+  of the front are never moved (redistancing rounds thin filaments).
+- The step is CFL-limited by the drift in the band only, and ``advance`` keeps its steps
+  equal, so how a run is cut into calls does not change it.
+- Kernels are numba ``@njit(cache=True)``, run on every core over the band's tiles.
 """
 
 from __future__ import annotations
@@ -38,13 +37,14 @@ from __future__ import annotations
 from ._distance import reinitialize, seeds_to_phi, signed_distance
 from ._domain import Domain
 from ._errors import SolverError
-from ._simulation import Scheme, Simulation
+from ._simulation import Scheme, Simulation, Walls
 
 __all__ = [
     "Domain",
     "Scheme",
     "Simulation",
     "SolverError",
+    "Walls",
     "reinitialize",
     "seeds_to_phi",
     "signed_distance",

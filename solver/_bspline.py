@@ -27,8 +27,8 @@ from ._band import TILE  # not ._kernels: that module imports this one
 
 __all__ = ["PARALLEL", "POLE", "prefilter", "evaluate", "stencil_has"]
 
-#: Run the rows (then the columns) of :func:`prefilter` on several threads. Off, as in
-#: :data:`solver._kernels.PARALLEL`: for a narrow band the threads cost more than they save.
+#: Run the rows (then the columns) of :func:`prefilter` on several threads, as
+#: :data:`solver._kernels.PARALLEL` does the tile loops.
 PARALLEL = True
 
 #: The pole of the cubic B-spline's direct (interpolation) filter.

@@ -193,3 +193,15 @@ def test_seed_map_min_patch_is_a_length_with_a_default():
         load('min_patch = "5 s"\n')
     with pytest.raises(ScenarioError, match=r"unknown key 'min_patches'; did you mean"):
         load('min_patches = "5 m"\n')
+
+
+def test_solver_walls_picks_the_wall_model():
+    base = 'duration = "1 h"\n[lake]\nlake_at = [120.2, 31.2]\n'
+
+    def load(extra=""):
+        return parse_scenario(tomllib.loads(base + extra), source="t.toml")
+
+    assert "walls" not in load().solver.kwargs()  # the solver's default: congestion
+    assert load('[solver]\nwalls = "paper"\n').solver.kwargs() == {"walls": "paper"}
+    with pytest.raises(ScenarioError, match=r'solver\.walls = .sticky.; use "congestion"'):
+        load('[solver]\nwalls = "sticky"\n')

@@ -21,7 +21,7 @@ land (its land faces carry no pressure gradient), so a mat drifted offshore keep
 The linear system is the SPD matrix of ``-Laplace`` on the unknown points, assembled with
 NumPy in a five-slot row layout (canonical CSR, no COO sort); it is solved by
 ``scipy.sparse.linalg.spsolve`` below ``direct_below`` unknowns and otherwise by CG
-preconditioned with a pyamg Ruge-Stuben hierarchy (``rtol = 1e-8``). The
+preconditioned with a pyamg Ruge-Stuben hierarchy (``rtol = 1e-6``). The
 hierarchy is cached in :class:`Congestion`: a later call whose unknown set differs only a
 little (the mat moved a fraction of a cell, the active set freed some points) reuses it as
 the preconditioner, mapped point by point through the grid and rescaled by the change of
@@ -214,7 +214,7 @@ class Congestion:
 
     def __init__(
         self,
-        rtol: float = 1e-8,
+        rtol: float = 1e-6,
         direct_below: int = 2000,
         max_rounds: int = 10,
         rebuild_fraction: float = 0.05,

@@ -8,6 +8,7 @@ picks. Neither may change the covered area beyond the scheme's own error.
 from __future__ import annotations
 
 import dataclasses
+from datetime import datetime, timedelta, timezone
 from pathlib import Path
 
 import numpy as np
@@ -51,3 +52,29 @@ def test_an_observed_map_converges_as_the_grid_is_refined():
     assert max(starts) / min(starts) - 1.0 < 0.03, starts
     assert max(ends) / min(ends) - 1.0 < 0.03, ends
     assert min(ends) > 1.3 * max(starts)  # it did grow
+
+
+@pytest.mark.slow
+def test_a_wind_station_logged_every_two_minutes_gives_the_constant_winds_answer(tmp_path):
+    # The default wind (2 m/s from the north-east) as a station logging every 2 minutes:
+    # the station's sampling sets a 1-minute step (1440 steps for the day) where the
+    # constant wind takes the CFL step; the answer must not care.
+    t0 = datetime(2021, 5, 30, 8, 0, tzinfo=timezone(timedelta(hours=8)))
+    rows = [f"{(t0 + timedelta(minutes=2 * k)).isoformat()},2.0,45" for k in range(722)]
+    (tmp_path / "wind.csv").write_text("time,speed,direction\n" + "\n".join(rows) + "\n")
+    text = (EXAMPLES / "taihu.toml").read_text()
+    text = text.replace('duration = "2 days"', 'duration = "1 day"')
+    constant = tmp_path / "constant.toml"
+    constant.write_text(text)
+    station = tmp_path / "station.toml"
+    station.write_text(text.replace('wind_speed = "2 m/s"', 'station = "wind.csv"')
+                       .replace("wind_from = 45", ""))
+    areas = []
+    for path in (constant, station):
+        case = scenario.load_scenario(path)
+        case = case.replace(grid=dataclasses.replace(case.grid, cells=150))
+        built = setup.build_case(case)
+        areas.append(_final_area(built, 2))
+        steps = built.simulation.steps
+    assert steps >= 1440  # the station's half sampling interval bounds the step
+    assert areas[1] == pytest.approx(areas[0], rel=0.01), areas

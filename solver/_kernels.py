@@ -272,7 +272,7 @@ def _no_jump(layer, x, y, x0, y0):
     point, land is met on a solid point, or between two diagonal water points whose
     two common neighbours are solid (a diagonal wall). A foot in water reached so is
     moved back to the last point before it; a foot in land is moved to the solid point
-    met, whose value (clear water, see :func:`clamp_solid`) it then takes.
+    met, whose value (clear water, see :func:`intersect_water`) it then takes.
     """
     ny, nx = layer.shape
     n = int(np.ceil(4.0 * max(abs(x0 - x), abs(y0 - y))))

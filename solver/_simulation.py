@@ -39,8 +39,9 @@ REINIT_TOL = 0.5
 KEEP_CELLS = 3.0
 #: Solid layers into which phi is extended before each step (the stencils' reach).
 SOLID_LAYERS = 4
-#: Tile rings around the band on which the B-spline coefficients are computed.
-HALO = 2
+#: Tile rings around the band on which the B-spline coefficients are computed (the
+#: recursive prefilter's start decays as 0.27 per cell: 8e-5 across one tile).
+HALO = 1
 #: Most cells a mat's free front is moved out in a step to give back the area the step
 #: lost (the area record's bound).
 RESTORE_CELLS = 0.25
@@ -376,10 +377,12 @@ class Simulation:
             elif record is not None and not record.measuring:
                 record.before_growth(phi)
             # Strang splitting: half the growth, the drift, the other half (second order
-            # in time where growth and drift do not commute: at the shore, in sheared or
-            # changing drift). Without drift, growth is the whole step.
+            # in time where growth and drift do not commute: a drift or growth that varies
+            # in space, a mat's projected drift). Uniform ones commute: growth is then one
+            # pass, as it is without drift.
             moving = drift.speed > 0.0
-            self._grow(tiles, 0.5 * dt if moving else dt)
+            strang = moving and (mats or not (drift.uniform and self._g_uniform))
+            self._grow(tiles, 0.5 * dt if strang else dt)
             ux, uy, uniform = drift.ux, drift.uy, drift.uniform
             if mats:
                 if record is not None:
@@ -401,7 +404,7 @@ class Simulation:
                 if record.after_drift(phi):
                     self._extend_into_solid(tiles)
                 record.before_growth(phi)
-            if moving:
+            if strang:
                 self._grow(tiles, 0.5 * dt)
             if self.reinit_every and (self.steps + 1) % self.reinit_every == 0:
                 err = _kernels.gradient_error(phi, tiles, dx, dy, KEEP_CELLS * self._h,

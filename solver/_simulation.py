@@ -40,7 +40,7 @@ KEEP_CELLS = 3.0
 #: Solid layers into which phi is extended before each step (the stencils' reach).
 SOLID_LAYERS = 4
 #: Tile rings around the band on which the B-spline coefficients are computed (the
-#: recursive prefilter's start decays as 0.27 per cell: 8e-5 across one tile).
+#: recursive prefilter's start decays as 0.27 per cell: 3e-5 across one tile).
 HALO = 1
 #: Most cells a mat's free front is moved out in a step to give back the area the step
 #: lost (the area record's bound).

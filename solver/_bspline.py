@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from ._band import TILE  # not ._kernels: that module imports this one
+from ._band import TILE, dilate_tiles  # not ._kernels: that module imports this one
 
 __all__ = ["PARALLEL", "POLE", "prefilter", "evaluate", "stencil_has"]
 
@@ -73,27 +73,6 @@ def _filter_line(c):
     c[n - 1] = (z * c[n - 2] + c[n - 1]) * z / (z * z - 1.0)
     for k in range(n - 2, -1, -1):
         c[k] = z * (c[k + 1] - c[k])
-
-
-@njit(cache=True)
-def _region(tiles, halo, mark):
-    """Dilate ``tiles`` by ``halo`` rings; each tile once, ``mark`` left zeroed."""
-    nty, ntx = mark.shape
-    out = np.empty((tiles.shape[0] * (2 * halo + 1) ** 2, 2), dtype=np.int64)
-    n = 0
-    for t in range(tiles.shape[0]):
-        tj = tiles[t, 0]
-        ti = tiles[t, 1]
-        for a in range(max(tj - halo, 0), min(tj + halo + 1, nty)):
-            for b in range(max(ti - halo, 0), min(ti + halo + 1, ntx)):
-                if mark[a, b] == 0:
-                    mark[a, b] = 1
-                    out[n, 0] = a
-                    out[n, 1] = b
-                    n += 1
-    for k in range(n):
-        mark[out[k, 0], out[k, 1]] = 0
-    return out[:n]
 
 
 @njit(cache=True)
@@ -232,7 +211,7 @@ def prefilter(phi, coef, tiles, mark, halo):
         The tiles of R, each once.
     """
     nty, ntx = mark.shape
-    region = _region(tiles, halo, mark)
+    region = dilate_tiles(tiles, halo, mark, mark, False)
     _filter_rows(phi, coef, _runs(region, 1, nty, ntx))
     _filter_columns(coef, _runs(region, 0, nty, ntx))
     return region

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from ._band import TILE
+from ._band import TILE, dilate_tiles
 from ._bspline import evaluate
 
 __all__ = [
@@ -584,21 +584,4 @@ def grow_band(tiles, flags, rings, mark):
 
     ``mark`` is a zeroed uint8 array of the tile grid's shape, left zeroed on return.
     """
-    nty, ntx = flags.shape
-    out = np.empty((tiles.shape[0] * (2 * rings + 1) ** 2, 2), dtype=np.int64)
-    n = 0
-    for t in range(tiles.shape[0]):
-        tj = tiles[t, 0]
-        ti = tiles[t, 1]
-        if flags[tj, ti] == 0:
-            continue
-        for a in range(max(tj - rings, 0), min(tj + rings + 1, nty)):
-            for b in range(max(ti - rings, 0), min(ti + rings + 1, ntx)):
-                if mark[a, b] == 0:
-                    mark[a, b] = 1
-                    out[n, 0] = a
-                    out[n, 1] = b
-                    n += 1
-    for k in range(n):
-        mark[out[k, 0], out[k, 1]] = 0
-    return out[:n].copy()
+    return dilate_tiles(tiles, rings, mark, flags, True)

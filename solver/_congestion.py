@@ -46,7 +46,7 @@ from scipy.sparse.linalg import spsolve
 
 from ._errors import SolverError
 
-__all__ = ["Congestion", "CongestionStats", "mat_mask", "project"]
+__all__ = ["Congestion", "CongestionStats", "mat_mask"]
 
 _THETA_MIN = 1e-2
 # Neighbour kinds, per link from a mat point.
@@ -621,40 +621,3 @@ def _extend(
             g[inner][new] = total[new] / c
         known[inner] |= new
 
-
-def project(
-    phi: np.ndarray,
-    solid: np.ndarray,
-    ux: np.ndarray,
-    uy: np.ndarray,
-    dx: float,
-    dy: float,
-    extend: int = 3,
-) -> tuple[np.ndarray, np.ndarray, CongestionStats]:
-    """Return the drift corrected for congestion against land (no cache kept).
-
-    The function form of :meth:`Congestion.project`; see there for the model, the
-    parameters and the returns. Keep a :class:`Congestion` to reuse the AMG hierarchy
-    between calls.
-
-    Parameters
-    ----------
-    phi : numpy.ndarray
-        Level set (ny, nx); the patches are ``phi <= 0`` on water.
-    solid : numpy.ndarray
-        Land mask (ny, nx), True on land.
-    ux, uy : numpy.ndarray
-        The drift (ny, nx), m/s.
-    dx, dy : float
-        Grid spacing, metres.
-    extend : int
-        Cells of extension of ``grad p`` into uncovered water.
-
-    Returns
-    -------
-    ux_new, uy_new : numpy.ndarray
-        The corrected drift.
-    stats : CongestionStats
-        What the call did.
-    """
-    return Congestion().project(phi, solid, ux, uy, dx, dy, extend)

@@ -75,7 +75,6 @@ class Domain:
         grid.point_data["phi"] = np.ones(nx * ny, dtype=np.float64)
         self.grid = grid
         self._layer: np.ndarray | None = None
-        self._shore: np.ndarray | None = None
         self._water_distance: np.ndarray | None = None
 
     @property
@@ -95,25 +94,6 @@ class Domain:
             layer.flags.writeable = False
             self._layer = layer
         return self._layer
-
-    @property
-    def shore(self) -> np.ndarray:
-        """Shore codes (uint8, (ny, nx)) of water points: which 4-neighbours are solid.
-
-        Bit 1: solid to the east (i + 1); 2: west (i - 1); 4: north (j + 1); 8: south
-        (j - 1). Zero on solid points and on water away from the shore.
-        """
-        if self._shore is None:
-            s = self.solid
-            w = ~s
-            code = np.zeros(self.shape, dtype=np.uint8)
-            code[:, :-1] |= np.uint8(1) * (w[:, :-1] & s[:, 1:])
-            code[:, 1:] |= np.uint8(2) * (w[:, 1:] & s[:, :-1])
-            code[:-1, :] |= np.uint8(4) * (w[:-1, :] & s[1:, :])
-            code[1:, :] |= np.uint8(8) * (w[1:, :] & s[:-1, :])
-            code.flags.writeable = False
-            self._shore = code
-        return self._shore
 
     @property
     def water_distance(self) -> np.ndarray:

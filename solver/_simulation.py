@@ -62,8 +62,9 @@ class Simulation:
     """A patch level set on a :class:`Domain`, moved by equation 4 of the paper.
 
     ``phi_t + u . grad(phi) + growth |grad(phi)| = 0``: the front drifts with ``u`` and
-    grows along its normal. Each step splits the two: growth by the Godunov upwind scheme
-    (the Eikonal front's own discretisation, with no flux through wall faces), then the
+    grows along its normal. Each step splits the two (Strang: half the growth, the drift,
+    the other half; one growth pass where they commute): growth by the Godunov upwind
+    scheme (the Eikonal front's own discretisation, with no flux through wall faces), the
     drift semi-Lagrangian (equation 5) with the midpoint rule, interpolated by a cubic
     B-spline on prefiltered coefficients (or the paper's bilinear). Solid walls follow
     equations 6-8 (zero velocity inside the solid, the wall-normal component mirrored on

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from solver._congestion import Congestion, CongestionStats, mat_mask, project
+from solver._congestion import Congestion, CongestionStats, mat_mask
 
 H = 10.0
 U0 = 0.1
@@ -86,7 +86,7 @@ def test_a_patch_off_the_shore_keeps_its_drift_exactly():
     phi, solid = _rectangle()
     phi = phi + 3 * H  # shrinks it away from the wall
     ux, uy = _uniform(phi.shape, U0, -0.4 * U0)
-    u, v, stats = project(phi, solid, ux, uy, H, H)
+    u, v, stats = Congestion().project(phi, solid, ux, uy, H, H)
     assert stats == CongestionStats()
     assert not mat_mask(phi, solid).any()
     np.testing.assert_array_equal(u, ux)
@@ -127,7 +127,7 @@ def test_a_basin_covered_whole_stands_still():
     solid[:, [0, -1]] = True
     phi = np.full(solid.shape, -H)
     ux, uy = _uniform(phi.shape, U0, U0)
-    u, v, stats = project(phi, solid, ux, uy, H, H)
+    u, v, stats = Congestion().project(phi, solid, ux, uy, H, H)
     water = ~solid
     assert stats.mat_points == water.sum() and stats.rounds == 0
     np.testing.assert_array_equal(u[water], 0.0)
@@ -154,7 +154,7 @@ def test_bad_arguments_are_refused_by_name(arg, value, match):
     )
     args[arg] = value
     with pytest.raises(ValueError, match=match):
-        project(**args)
+        Congestion().project(**args)
 
 
 @pytest.mark.parametrize("direct_below", [2000, 0])

@@ -25,7 +25,7 @@ from numba import njit, prange
 
 from ._band import TILE, dilate_tiles  # not ._kernels: that module imports this one
 
-__all__ = ["PARALLEL", "POLE", "prefilter", "evaluate", "stencil_has"]
+__all__ = ["PARALLEL", "POLE", "prefilter", "evaluate"]
 
 #: Run the rows (then the columns) of :func:`prefilter` on several threads, as
 #: :data:`solver._kernels.PARALLEL` does the tile loops.
@@ -289,31 +289,3 @@ def evaluate(coef, x, y):
         + wy2 * _row(coef, jc, ia, ib, ic, id_, wx0, wx1, wx2, wx3)
         + wy3 * _row(coef, jd, ia, ib, ic, id_, wx0, wx1, wx2, wx3)
     )
-
-
-@njit(cache=True)
-def stencil_has(mask, x, y):
-    """Whether ``mask`` is set at any of the 16 points :func:`evaluate` reads for (x, y).
-
-    Parameters
-    ----------
-    mask : ndarray (ny, nx) of bool or uint8
-        Points to look for (for instance land).
-    x, y : float
-        Fractional grid indices, as for :func:`evaluate`.
-
-    Returns
-    -------
-    bool
-        True when the stencil (mirrored into the grid) touches a set point.
-    """
-    ny, nx = mask.shape
-    i, _ = _locate(x, nx)
-    j, _ = _locate(y, ny)
-    ii = _stencil(i, nx)
-    jj = _stencil(j, ny)
-    for a in jj:
-        for b in ii:
-            if mask[a, b]:
-                return True
-    return False

@@ -46,7 +46,7 @@ from scipy.sparse.linalg import spsolve
 
 from ._errors import SolverError
 
-__all__ = ["Congestion", "CongestionStats", "mat_mask"]
+__all__ = ["Congestion", "CongestionStats", "covered_window", "mat_mask", "touching_land"]
 
 _THETA_MIN = 1e-2
 # Neighbour kinds, per link from a mat point.
@@ -121,21 +121,48 @@ def _check(
     return phi, arrays[0], arrays[1], arrays[2], steps[0], steps[1], int(extend)
 
 
+def covered_window(covered: np.ndarray, pad: int) -> tuple[slice, slice] | None:
+    """Return the rows and columns holding ``covered`` points, widened by ``pad``.
+
+    None when nothing is covered.
+    """
+    rows = np.flatnonzero(covered.any(axis=1))
+    if rows.size == 0:
+        return None
+    cols = np.flatnonzero(covered[rows[0]: rows[-1] + 1].any(axis=0))
+    ny, nx = covered.shape
+    return (slice(max(rows[0] - pad, 0), min(rows[-1] + pad + 1, ny)),
+            slice(max(cols[0] - pad, 0), min(cols[-1] + pad + 1, nx)))
+
+
+def touching_land(labels: np.ndarray, count: int, solid: np.ndarray) -> np.ndarray:
+    """Return, per label 0..count, whether that patch has a point with a land 4-neighbour.
+
+    Those patches are the mats. Label 0 (no patch) is False; beyond the arrays' edge
+    there is no land.
+    """
+    near = np.zeros_like(solid)
+    near[:, :-1] |= solid[:, 1:]
+    near[:, 1:] |= solid[:, :-1]
+    near[:-1] |= solid[1:]
+    near[1:] |= solid[:-1]
+    out = np.zeros(count + 1, dtype=bool)
+    out[labels[near & (labels > 0)]] = True
+    out[0] = False
+    return out
+
+
 class _Box:
     """The covered points' bounding box (padded), its patches and its mat."""
 
     def __init__(self, phi: np.ndarray, solid: np.ndarray, pad: int) -> None:
         covered = phi <= 0.0
         covered &= ~solid
-        rows = np.flatnonzero(covered.any(axis=1))
-        self.empty = rows.size == 0
-        if self.empty:
+        window = covered_window(covered, pad)
+        self.empty = window is None
+        if window is None:
             return
-        cols = np.flatnonzero(covered.any(axis=0))
-        ny, nx = phi.shape
-        self.j0, self.j1 = max(rows[0] - pad, 0), min(rows[-1] + pad + 1, ny)
-        self.i0, self.i1 = max(cols[0] - pad, 0), min(cols[-1] + pad + 1, nx)
-        window = (slice(self.j0, self.j1), slice(self.i0, self.i1))
+        (self.j0, self.j1), (self.i0, self.i1) = ((s.start, s.stop) for s in window)
         # One ring more, outside everything: a link to it is a zero-flux grid edge.
         cov = np.pad(covered[window], 1)
         sol = np.pad(solid[window], 1)
@@ -146,14 +173,7 @@ class _Box:
         self.cov, self.sol = cov, sol
         self.water = ~(cov | sol | out)
         labels, count = ndimage.label(cov)
-        inner = (slice(1, -1), slice(1, -1))
-        near_land = (
-            sol[1:-1, 2:] | sol[1:-1, :-2] | sol[2:, 1:-1] | sol[:-2, 1:-1]
-        ) & cov[inner]
-        touching = np.zeros(count + 1, dtype=bool)
-        touching[labels[inner][near_land]] = True
-        touching[0] = False
-        self.mat = touching[labels]
+        self.mat = touching_land(labels, count, sol)[labels]
         self.labels = labels
         self.count = count
 

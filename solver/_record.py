@@ -20,22 +20,12 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
+from ._congestion import covered_window, touching_land
 from ._reinit import label_areas
 
 __all__ = ["AreaRecord"]
 
 _FOUR = ndimage.generate_binary_structure(2, 1)
-
-
-def _box(phi: np.ndarray, reach: int) -> tuple[slice, slice] | None:
-    """Return the rows and columns holding covered points, widened by ``reach``."""
-    rows = np.flatnonzero((phi <= 0.0).any(axis=1))
-    if rows.size == 0:
-        return None
-    cols = np.flatnonzero((phi[rows[0]: rows[-1] + 1] <= 0.0).any(axis=0))
-    ny, nx = phi.shape
-    return (slice(max(rows[0] - reach, 0), min(rows[-1] + reach + 1, ny)),
-            slice(max(cols[0] - reach, 0), min(cols[-1] + reach + 1, nx)))
 
 
 class AreaRecord:
@@ -89,7 +79,7 @@ class AreaRecord:
         return self._near is not None
 
     def _label(self, phi: np.ndarray) -> bool:
-        window = _box(phi, 2 * self.reach)
+        window = covered_window(phi <= 0.0, 2 * self.reach)  # land is never covered
         if window is None:
             self._labels = None
             return False
@@ -179,10 +169,7 @@ class AreaRecord:
         self._expected = expected
         p = phi[window]
         water = ~self.solid[window]
-        touching = (labels > 0) & ndimage.binary_dilation(self.solid[window], structure=_FOUR)
-        mat = np.zeros(n + 1, dtype=bool)
-        mat[np.unique(labels[touching])] = True
-        mat[0] = False
+        mat = touching_land(labels, n, self.solid[window])
         miss = np.where(mat, expected - area, 0.0)
         miss[np.abs(miss) <= 1e-6 * expected] = 0.0  # rounding, not a loss or a gain
         if not miss.any():

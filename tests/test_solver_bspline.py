@@ -7,7 +7,7 @@ import pytest
 import scipy.ndimage as ndi
 from numba import njit
 
-from solver._bspline import evaluate, prefilter, stencil_has
+from solver._bspline import evaluate, prefilter
 from solver._kernels import TILE, active_tiles, grow_band
 
 
@@ -182,22 +182,3 @@ def test_translation_has_no_phase_drift():
     # Translating by whole cells (t = 1) is exact: the spline interpolates.
     np.testing.assert_allclose(_translate(phi.copy(), 5, 1.0)[4, 5:], phi[4, :-5],
                                rtol=0, atol=1e-12)
-
-
-def test_stencil_has_finds_masked_points_of_the_stencil():
-    mask = np.zeros((10, 12), dtype=np.bool_)
-    mask[5, 7] = True
-    # The stencil of (x, y) is i - 1 .. i + 2, j - 1 .. j + 2 with i, j the cell below.
-    assert stencil_has(mask, 6.5, 4.2)  # i = 6: 5..8; j = 4: 3..6
-    assert stencil_has(mask, 5.0, 6.9)  # i = 5: 4..7; j = 6: 5..8
-    assert not stencil_has(mask, 4.9, 4.2)  # i = 4: 3..6
-    assert not stencil_has(mask, 6.5, 1.9)  # j = 1: 0..3
-    assert stencil_has(mask.astype(np.uint8), 8.99, 3.0)
-    # Beyond the edge the stencil is mirrored into the grid.
-    edge = np.zeros((10, 12), dtype=np.uint8)
-    edge[1, 3] = 1
-    assert stencil_has(edge, 3.0, 0.0)  # j - 1 = -1 mirrors to row 1
-    edge[1, 3] = 0
-    edge[0, 10] = 1
-    assert stencil_has(edge, 11.0, 9.0) is False
-    assert stencil_has(edge, 11.0, 0.5)  # i = 10 (clamped to nx - 2): 9..11

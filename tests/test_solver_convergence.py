@@ -194,17 +194,13 @@ def test_a_front_reaches_a_second_basin_through_a_one_cell_channel(kind):
         assert sim.phi[solid].min() > 0.0
     assert set(reached) == {"in", "out"}, f"the front never got through ({reached})"
     taken = reached["out"] - reached["in"]
-    links = len(path)  # path[0] .. path[-1] then one more link into basin B
-    if kind == "straight":
-        shortest = longest = links * h
-    else:
-        # The staircase is a diagonal channel on a grid: no route is shorter than the straight
-        # line between its ends (the diagonal through the shared corners), none longer than
-        # its 4-connected centre line.
-        shortest = h * np.hypot(beyond[0] - start[0], beyond[1] - start[1])
-        longest = links * h
+    # The path length: water points connect through their edges (4-connected), so a front
+    # runs the channel's links, straight or staircase (the staircase's straight diagonal,
+    # up to sqrt(2) shorter, is not a path on this grid; scikit-fmm's upwind stencil gives
+    # the links too).
+    path_length = len(path) * h  # path[0] .. path[-1] then one more link into basin B
     slack = 1.5 * h / g + dt  # the front's sub-cell position, and a step to see it
-    assert shortest / g - slack <= taken <= longest / g + slack, (taken * g / h, links)
+    assert abs(taken - path_length / g) <= slack, (taken * g / h, len(path))
 
 
 # -- Zalesak's slotted disc ----------------------------------------------------------------------

@@ -46,7 +46,7 @@ def _bounds(tiles, t, ny, nx):
 
 
 @njit(cache=True, parallel=PARALLEL)
-def extrapolate_into_solid(phi, wd, layer, points, starts, width):
+def extrapolate_into_solid(phi, wd, layer, points, starts, in_band, width):
     """Extend phi into the first solid layers: clear water, as far as it is.
 
     ``points`` (n, 2) lists the solid points of layers 1, 2, ... in that order, layer k
@@ -56,13 +56,16 @@ def extrapolate_into_solid(phi, wd, layer, points, starts, width):
     ``width``. Next to a patch that covers the water up to the wall the land is clear
     from the wall face on; next to clear water it is as far from the patch as that water
     plus the way to it, as a signed distance grows, so that water drifting off the shore
-    is clear by the distance it came. The cost follows the shore, not the grid.
+    is clear by the distance it came. Only points on tiles flagged in ``in_band`` are
+    written, so the cost follows the band's stretch of shore.
     """
     ny, nx = phi.shape
     for k in range(1, starts.size):
         for q in prange(starts[k - 1], starts[k]):
             j = points[q, 0]
             i = points[q, 1]
+            if in_band[j // TILE, i // TILE] == 0:
+                continue
             s = 0.0
             n = 0
             if i > 0 and layer[j, i - 1] < k:

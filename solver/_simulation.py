@@ -440,8 +440,11 @@ class Simulation:
         to the wall face where a patch covers the water up to it, so that stencils
         reaching over the shore read what lies on their side.
         """
-        _kernels.extrapolate_into_solid(self.phi, self._water, self._layer,
-                                        self._shore_points, self._shore_starts, self.width)
+        band = self._mark
+        band[tiles[:, 0], tiles[:, 1]] = 1
+        _kernels.extrapolate_into_solid(self.phi, self._water, self._layer, self._shore_points,
+                                        self._shore_starts, band, self.width)
+        band[tiles[:, 0], tiles[:, 1]] = 0
         _kernels.intersect_water(self.phi, self._water, tiles, self.width)
 
     def _full(self, drift: _DriftField) -> tuple[np.ndarray, np.ndarray]:

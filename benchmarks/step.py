@@ -14,6 +14,7 @@ the cost of the same patch on a 2000 x 2000 grid over the 1000 x 1000 one. Then:
   starting phi built by the app's own code, its growth of 15 m/h, default walls): the
   median step against the same baseline on the same phi (target >= 8x), with the same
   case under ``walls="paper"`` and the congestion's share of the step;
+  and the arrival-time bookkeeping's share of the step (target <= 10 %);
 - a held patch of ~70,000 cells at 1000^2 (a half disc of radius 210 cells pressed
   against a straight wall of land by a uniform onshore drift of 6 cm/s): the median step
   with ``walls="congestion"`` over the same step with ``walls="paper"`` (target <= 5x),
@@ -127,6 +128,13 @@ def record_congestion(sim: solver.Simulation) -> list[tuple[float, object]]:
 
     congestion.project = timed
     return calls
+
+
+def arrival_bookkeeping(sim: solver.Simulation, dt: float, arrival: np.ndarray) -> None:
+    """What a step does for ``Simulation.arrival``: keep phi, then record first crossings."""
+    kernels = importlib.import_module("solver._kernels")
+    kernels.copy_tiles(sim.phi, sim._before, sim._tiles)
+    kernels.record_arrival(sim._before, sim.phi, arrival, sim._tiles, sim.time, dt)
 
 
 def median_steps(sim: solver.Simulation, warm: int, steps: int) -> tuple[float, float]:
@@ -253,6 +261,8 @@ def taihu_front(args: argparse.Namespace) -> None:
     calls.clear()
     ours, dt = median_steps(sim, 0, args.median)
     share = float(np.median([t for t, _ in calls])) if calls else 0.0
+    scratch = np.array(sim.arrival)
+    arrival = median_of(lambda: arrival_bookkeeping(sim, dt, scratch), args.repeat)
     base = median_of(lambda: baseline_step(phi, dt, h, growth, (0.0, 0.0)), args.repeat)
     paper = solver.Simulation(domain, phi0, growth=growth, walls="paper")
     lone, _ = median_steps(paper, args.warm, args.median)
@@ -265,6 +275,8 @@ def taihu_front(args: argparse.Namespace) -> None:
           f"speed-up {base / ours:6.1f}x (target >= 8x)")
     print(f"    of which the congestion projection:             {share * 1e3:9.3f} ms   "
           f"in {len(calls)} of {args.median} steps")
+    print(f"    of which the arrival-time bookkeeping:          {arrival * 1e3:9.3f} ms   "
+          f"{100 * arrival / ours:5.1f} % of the step (target <= 10 %)")
     print(f"  solver, walls='paper':                             {lone * 1e3:9.3f} ms   "
           f"speed-up {base / lone:6.1f}x")
 

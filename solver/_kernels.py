@@ -24,6 +24,7 @@ __all__ = [
     "advect",
     "grow",
     "copy_tiles",
+    "record_arrival",
     "intersect_water",
     "active_tiles",
     "gradient_error",
@@ -493,6 +494,25 @@ def copy_tiles(src, dst, tiles):
         for j in range(j0, j1):
             for i in range(i0, i1):
                 dst[j, i] = src[j, i]
+
+
+@njit(cache=True, parallel=PARALLEL)
+def record_arrival(before, phi, arrival, tiles, t0, dt):
+    """Set ``arrival`` where the step from ``t0`` to ``t0 + dt`` first covered a point.
+
+    The crossing time is where phi, linear in time from ``before`` to ``phi``, reaches 0.
+    Points with a finite arrival keep it (the first cover counts).
+    """
+    ny, nx = phi.shape
+    for t in prange(tiles.shape[0]):
+        j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
+        for j in range(j0, j1):
+            for i in range(i0, i1):
+                p1 = phi[j, i]
+                if p1 <= 0.0 and arrival[j, i] == np.inf:
+                    p0 = before[j, i]
+                    f = p0 / (p0 - p1) if p0 > 0.0 else 0.0
+                    arrival[j, i] = t0 + dt * min(f, 1.0)
 
 
 @njit(cache=True, parallel=PARALLEL)

@@ -116,6 +116,8 @@ class Simulation:
         simulation on a domain owns that array).
     time : float
         Seconds since the start.
+    arrival : ndarray (ny, nx)
+        Seconds at which each water point was first covered (``inf`` where never).
     steps, reinits : int
         Steps taken and redistances done.
     width : float
@@ -198,6 +200,7 @@ class Simulation:
         self._coef = np.zeros(shape, dtype=self.dtype)
         self._ux = np.zeros(shape, dtype=self.dtype)
         self._uy = np.zeros(shape, dtype=self.dtype)
+        self._before = np.zeros(shape, dtype=self.dtype)
         self._layer = domain.layer
         # The solid points of the first layers, layer by layer, for the extension.
         order = [np.argwhere(self._layer == k) for k in range(1, SOLID_LAYERS + 1)]
@@ -231,6 +234,7 @@ class Simulation:
         _kernels.active_tiles(self.phi, tiles, self.width, self._flags)
         self._tiles = tiles  # a superset of the active tiles, for the next band
         self._mark = np.zeros_like(self._flags)
+        self._arrival = np.where(self.phi <= 0.0, 0.0, np.inf)
         self.time = 0.0
         self.steps = 0
         self._vtk_phi.Modified()
@@ -367,6 +371,7 @@ class Simulation:
         tiles = _kernels.grow_band(self._tiles, self._flags, self._rings, self._mark)
         if tiles.shape[0]:
             phi, work, layer = self.phi, self._work, self._layer
+            _kernels.copy_tiles(phi, self._before, tiles)
             # Mats (patches touching land) that the drift moves: projected, and recorded.
             mats = (self._congestion is not None and drift.speed > 0.0
                     and _kernels.touches_land(phi, layer, tiles, self._near_solid))
@@ -412,11 +417,24 @@ class Simulation:
                                               self.width)
                 if err > REINIT_TOL:
                     self._reinit(tiles, KEEP_CELLS * self._h)
+            _kernels.record_arrival(self._before, phi, self._arrival, tiles, self.time, dt)
             _kernels.active_tiles(phi, tiles, self.width, self._flags)
             self._vtk_phi.Modified()
         self._tiles = tiles
         self.time += dt
         self.steps += 1
+
+    @property
+    def arrival(self) -> np.ndarray:
+        """Seconds at which each water point was first covered (read-only, (ny, nx)).
+
+        0 where covered at the start, ``inf`` where never covered (land included). Inside
+        a step, the time is where phi, linear in time between its values before and after
+        the step, crosses 0.
+        """
+        view = self._arrival.view()
+        view.flags.writeable = False
+        return view
 
     @property
     def restored(self) -> float:

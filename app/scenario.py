@@ -30,6 +30,7 @@ __all__ = [
     "GrowthSpec",
     "LakeSpec",
     "OutputSpec",
+    "PointSpec",
     "RenderSpec",
     "Scenario",
     "SeedMapSpec",
@@ -202,6 +203,28 @@ class SeedSpec(_Section):
 
 
 @dataclass(frozen=True)
+class PointSpec(_Section):
+    """A watch point (a water intake, a beach), where the run reports the bloom's arrival.
+
+    Parameters
+    ----------
+    name : str
+        Its name, as shown in frames and in points.csv.
+    lon, lat : float
+        Where it is, in degrees (WGS84).
+    """
+
+    SECTION: ClassVar[str] = "points"
+    name: str = param(None, kind="str")
+    lon: float = param(None, kind="float", lo=-180.0, hi=360.0)
+    lat: float = param(None, kind="float", lo=-90.0, hi=90.0)
+
+    def _validate(self) -> None:
+        if not self.name or self.lon is None or self.lat is None:
+            raise ScenarioError("every [[points]] entry needs name, lon and lat")
+
+
+@dataclass(frozen=True)
 class SeedMapSpec(_Section):
     """Initial patches from an observed bloom map (a georeferenced satellite picture).
 
@@ -339,6 +362,11 @@ class OutputSpec(_Section):
         Movie file to write (.mp4 or .gif), relative to the output folder.
     fps : int
         Frames per second of the movie.
+    isochrone_every : float, optional
+        Time between the arrival-time isochrones in seconds ("6 h"); by default chosen
+        from the duration.
+    shore_segment : float
+        Length of the shore segments of shore.csv in metres ("1 km").
     """
 
     SECTION: ClassVar[str] = "output"
@@ -347,6 +375,8 @@ class OutputSpec(_Section):
     times: tuple[float, ...] | None = param(kind="list", unit="time", lo=0.0)
     movie: Path | None = param(kind="outpath")
     fps: int = param(10, kind="int", lo=1, hi=120)
+    isochrone_every: float | None = param(unit="time", lo=0.0, lo_open=True)
+    shore_segment: float = param(1000.0, unit="length", lo=0.0, hi=1e5, lo_open=True)
 
     def _validate(self) -> None:
         if self.every is not None and self.times is not None:
@@ -556,6 +586,8 @@ class Scenario:
         put where the water is farthest from any shore.
     seed_map : SeedMapSpec, optional
         Initial patches from an observed bloom map, instead of (or as well as) seeds.
+    points : tuple of PointSpec
+        Watch points (``[[points]]``), reported in points.csv and marked in frames.
     source : str
         Where the scenario came from, for messages.
     """
@@ -567,6 +599,7 @@ class Scenario:
     grid: GridSpec = GridSpec()
     seeds: tuple[SeedSpec, ...] = ()
     seed_map: SeedMapSpec | None = None
+    points: tuple[PointSpec, ...] = ()
     growth: GrowthSpec = GrowthSpec()
     drift: DriftSpec = DriftSpec()
     output: OutputSpec = OutputSpec()
@@ -606,7 +639,7 @@ _SECTIONS = {
     "solver": SolverSpec,
     "terrain": TerrainSpec,
 }
-_TOP = ["name", "start", "duration", "seeds", *_SECTIONS]
+_TOP = ["name", "start", "duration", "seeds", "points", *_SECTIONS]
 
 
 def _start(value: Any, where: str) -> datetime:
@@ -670,14 +703,22 @@ def parse_scenario(
     for key, cls in _SECTIONS.items():
         if key in data:
             kw[key] = from_table(cls, data[key], section=key, where=source, base=base)
-    seeds = data.get("seeds", [])
-    if isinstance(seeds, dict):
-        seeds = [seeds]
-    if not isinstance(seeds, list):
-        raise ScenarioError(f"{source}: seeds must be [[seeds]] tables with lon, lat, radius")
-    kw["seeds"] = tuple(
-        from_table(SeedSpec, s, section="seeds", where=source, base=base) for s in seeds
-    )
+    for key, cls, columns in (
+        ("seeds", SeedSpec, "lon, lat, radius"),
+        ("points", PointSpec, "name, lon, lat"),
+    ):
+        tables = data.get(key, [])
+        if isinstance(tables, dict):
+            tables = [tables]
+        if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
+            raise ScenarioError(f"{source}: {key} must be [[{key}]] tables with {columns}")
+        kw[key] = tuple(
+            from_table(cls, t, section=key, where=source, base=base) for t in tables
+        )
+    names = [p.name for p in kw["points"]]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise ScenarioError(f"{source}: two [[points]] are named {twice[0]!r}; name each once")
     return Scenario(**kw)
 
 

@@ -10,7 +10,7 @@ import pyvista as pv
 
 import gis
 import solver
-from app.scenario import RenderSpec
+from app.scenario import PointSpec, RenderSpec
 
 __all__ = ["Case"]
 
@@ -44,6 +44,12 @@ class Case:
         and ``added_km2``.
     notes : tuple of str
         One-line notes on how the case was built, which the command line prints.
+    points : tuple of app.scenario.PointSpec
+        Watch points, reported in points.csv and marked in frames and the viewer.
+    shore_segment : float
+        Length of the shore segments of shore.csv, in metres.
+    isochrone_every : float or None
+        Seconds between isochrones (None: chosen from the duration).
     """
 
     name: str
@@ -56,6 +62,9 @@ class Case:
     render: RenderSpec = field(default_factory=RenderSpec)
     seed_map_cleaning: dict[str, float] | None = None
     notes: tuple[str, ...] = ()
+    points: tuple[PointSpec, ...] = ()
+    shore_segment: float = 1000.0
+    isochrone_every: float | None = None
 
     @property
     def domain(self) -> solver.Domain:

@@ -1,0 +1,1 @@
+"""What a run writes beyond its frames: arrival times, watch points, shore impact, scores."""

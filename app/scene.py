@@ -32,6 +32,8 @@ OBLIQUE_ELEVATION_DEG = 40.0
 OBLIQUE_VIEW_ANGLE_DEG = 30.0
 SKY_RGB = (0.45, 0.62, 0.85)
 TEXT_RGB = (0.08, 0.08, 0.10)
+POINT_RGB = (0.85, 0.10, 0.10)  # watch points: red, apart from bloom, water and land
+ARRIVAL_TITLE = "arrival (h)"
 # Height colour stops (metres above the water -> colour): sand, ochre, brown, rock, snow.
 _LAND_STOPS = (
     (0.0, (0.72, 0.67, 0.49)),
@@ -231,6 +233,11 @@ class Scene:
         The RGBA image behind the bloom texture (``bloom.rgba``, rows south to north).
     front : pyvista.PolyData
         The phi = 0 isoline as drawn (updated in place).
+    watch : app.outputs.points.WatchPoints or None
+        Followed watch points: their first arrival, shown beside each once reached (set by
+        the run and the viewer; without it the points are marked with their names only).
+    point_labels : list of str
+        The watch points' labels as drawn.
     """
 
     def __init__(self, case: Case, *, off_screen: bool = True) -> None:
@@ -284,6 +291,16 @@ class Scene:
         )
         self._text.prop.font_size = max(9, int(round(options.size[1] / 40)))
         self._text.prop.justification_vertical = "top"
+        self.watch = None
+        self.arrival_shown = False
+        self._arrival: pv.ImageData | None = None
+        self.point_labels: list[str] = []
+        self._points_xyz = np.zeros((len(case.points), 3))
+        if case.points:
+            x, y = case.projection.forward(np.array([p.lon for p in case.points]),
+                                           np.array([p.lat for p in case.points]))
+            self._points_xyz[:, 0], self._points_xyz[:, 1] = x, y
+            self._points_xyz[:, 2] = 3.0 * self._lift
         self.set_camera(options.camera)
         self.update()
 
@@ -393,8 +410,72 @@ class Scene:
             front.points[:, 2] = 2.0 * self._lift
         self.front.copy_from(front)
         self._text.input = caption(self.case, time, area_m2)
+        self._draw_points(time)
+        if self.arrival_shown:
+            self._draw_arrival(time)
         self.time = time
         self.area_m2 = area_m2
+
+    def show_arrival(self, shown: bool) -> None:
+        """Show or hide the arrival-time map (hours, with a colour bar) over the water.
+
+        It shows the simulation's :attr:`solver.Simulation.arrival` as of the time drawn:
+        points first covered later than that are left clear.
+        """
+        self.arrival_shown = bool(shown)
+        if self.arrival_shown:
+            self._draw_arrival(self.time)
+        else:
+            self.plotter.remove_actor("arrival")
+            if ARRIVAL_TITLE in self.plotter.scalar_bars:
+                self.plotter.remove_scalar_bar(ARRIVAL_TITLE)
+
+    def _draw_arrival(self, time: float) -> None:
+        arrival = np.asarray(self.case.simulation.arrival)
+        hours = np.where((arrival <= time + 1e-6) & ~self._solid, arrival / 3600.0, np.nan)
+        if self._arrival is None:
+            nx, ny, _ = self._grid.dimensions
+            dx, dy, _ = self._grid.spacing
+            ox, oy, _ = self._grid.origin
+            # over the bloom, under the front
+            self._arrival = pv.ImageData(dimensions=(nx, ny, 1), spacing=(dx, dy, 1.0),
+                                         origin=(ox, oy, 1.5 * self._lift))
+            self._arrival.point_data[ARRIVAL_TITLE] = hours.ravel()
+        else:
+            self._arrival.point_data[ARRIVAL_TITLE][:] = hours.ravel()
+            self._arrival.point_data[ARRIVAL_TITLE].Modified()
+        if "arrival" not in self.plotter.actors:
+            top = max(float(self.case.output_times[-1]) / 3600.0, 1e-6)
+            self.plotter.add_mesh(
+                self._arrival, scalars=ARRIVAL_TITLE, cmap="viridis", clim=(0.0, top),
+                nan_opacity=0.0, lighting=False, name="arrival", opacity=0.85,
+                scalar_bar_args={"title": ARRIVAL_TITLE, "vertical": True,
+                                 "position_x": 0.9, "position_y": 0.35, "height": 0.45,
+                                 "width": 0.05, "color": TEXT_RGB, "fmt": "%.0f"},
+            )
+
+    def _draw_points(self, time: float) -> None:
+        """Mark the watch points with their names, and their arrival once reached."""
+        if not self.case.points:
+            return
+        first = None if self.watch is None else self.watch.tracker.first
+        labels = []
+        for k, p in enumerate(self.case.points):
+            if first is not None and first[k] <= time + 1e-6:
+                when = self.case.start + timedelta(seconds=float(first[k]))
+                labels.append(f"{p.name}\nreached {when:%d %b %H:%M} (+{first[k] / 3600:.1f} h)")
+            else:
+                labels.append(p.name)
+        if labels == self.point_labels:
+            return
+        self.point_labels = labels
+        size = self.case.render.size[1]
+        self.plotter.add_point_labels(
+            self._points_xyz, labels, name="points", font_size=max(9, round(size / 55)),
+            point_size=max(6.0, size / 90), point_color=POINT_RGB, text_color=TEXT_RGB,
+            shape_color="white", shape_opacity=0.75, render_points_as_spheres=False,
+            always_visible=True, margin=2,
+        )
 
     def set_camera(self, preset: CameraPreset) -> None:
         """Point the camera: ``"top"`` (map view, north up) or ``"oblique"`` (from the south).

@@ -2,9 +2,10 @@
 
 Keys: ``space`` plays and pauses, ``Right`` / ``Left`` step forward and back through the
 output times, ``Home`` / ``End`` jump to the first and the last computed one, ``t`` and
-``o`` switch to the top and the oblique camera, ``s`` saves a screenshot into the working
-folder, ``q`` closes the window. A slider scrubs through time; a chart plots the covered
-area over time as it is computed.
+``o`` switch to the top and the oblique camera, ``a`` shows or hides the arrival-time map,
+``s`` saves a screenshot into the working folder, ``q`` closes the window. A right click on
+the lake tells the point's lon/lat, whether it is covered and when the bloom reached it. A
+slider scrubs through time; a chart plots the covered area over time as it is computed.
 
 What a key does is decided by :class:`Player`, which knows nothing of windows: it advances
 the simulation to each output time once, keeps a copy of phi there, and hands back cached
@@ -25,9 +26,11 @@ from typing import TYPE_CHECKING
 import imageio.v3 as iio
 import numpy as np
 import pyvista as pv
+from scipy import ndimage
 
 from app._atomic import atomic_path
 from app.errors import DisplayError
+from app.outputs.points import WatchPoints
 from app.scene import Scene
 
 if TYPE_CHECKING:
@@ -45,8 +48,10 @@ KEYS = {
     "t": "top view",
     "o": "oblique view",
     "s": "screenshot",
+    "a": "arrival map",
 }
-HELP = "space play/pause   Left/Right step   t/o camera   s screenshot   q quit"
+HELP = ("space play/pause   Left/Right step   t/o camera   a arrival map   s screenshot   "
+        "right-click a point   q quit")
 PLAY_INTERVAL_MS = 250
 CHART_RGB = (0.10, 0.30, 0.36)
 
@@ -68,6 +73,8 @@ class Player:
         Whether the timer moves forward.
     times : numpy.ndarray
         The case's output times, in seconds.
+    watch : app.outputs.points.WatchPoints or None
+        The case's watch points, followed as the simulation advances.
     """
 
     def __init__(self, case: Case) -> None:
@@ -77,6 +84,9 @@ class Player:
             raise ValueError("case.output_times must be a non-empty 1D array of seconds")
         self._phi: list[np.ndarray] = []
         self._area: list[float] = []
+        sim = case.simulation
+        self.watch = (WatchPoints.place(case.points, sim, case.projection)
+                      if case.points else None)
         self.index = 0
         self.playing = False
         self._compute(0)
@@ -96,7 +106,8 @@ class Player:
         while self.computed <= index:
             target = self.times[self.computed]
             if target > sim.time:
-                sim.advance(float(target - sim.time))
+                sim.advance(float(target - sim.time),
+                            on_step=None if self.watch is None else self.watch.update)
             # float32 is plenty for display and halves the cache
             self._phi.append(np.array(sim.phi, dtype=np.float32, copy=True))
             self._area.append(float(sim.covered_area()))
@@ -243,6 +254,7 @@ class Viewer:
         self.player = Player(case)
         self.screenshot_dir = Path.cwd() if screenshot_dir is None else Path(screenshot_dir)
         self.scene = Scene(case, off_screen=off_screen)
+        self.scene.watch = self.player.watch
         self.plotter = self.scene.plotter
         self._timer_id: int | None = None
         self._add_chart()
@@ -254,6 +266,15 @@ class Viewer:
         helper.prop.font_size = max(8, int(round(size[1] / 60)))
         for key in KEYS:
             self.plotter.add_key_event(key, lambda key=key: self.press(key))
+        self._picked = self.plotter.add_text(
+            "", position=(0.015, 0.06), viewport=True, color=(0.1, 0.1, 0.12), name="picked"
+        )
+        self._picked.prop.font_size = max(8, int(round(size[1] / 55)))
+        if not off_screen:
+            self.plotter.enable_point_picking(
+                callback=self.pick, picker="cell", show_message=False, show_point=False,
+                left_clicking=False,
+            )
         self.refresh()
 
     # -- widgets ------------------------------------------------------------------------
@@ -322,14 +343,70 @@ class Viewer:
             self.scene.set_camera("top" if key == "t" else "oblique")
             self.plotter.render()
             return
+        if key == "a":
+            self.scene.show_arrival(not self.scene.arrival_shown)
+            self.plotter.render()
+            return
         if key == "s":
-            print(f"screenshot saved to {self.save_screenshot()}", flush=True)
+            try:
+                print(f"screenshot saved to {self.save_screenshot()}", flush=True)
+            except OSError as error:  # one line; the viewer goes on
+                print(
+                    f"bloomfront: cannot save a screenshot into {str(self.screenshot_dir)!r}: "
+                    f"{error.strerror or error}; start the viewer with --out DIR, a folder "
+                    "you can write to",
+                    file=sys.stderr,
+                    flush=True,
+                )
             return
         changed = self.player.press(key)
         if key == "space":
             self._sync_timer()
         if changed:
             self.refresh()
+
+    def pick(self, point) -> str:
+        """Tell what is at a point of the lake at the time shown; print it and show it.
+
+        Parameters
+        ----------
+        point : sequence of float
+            (x, y[, z]) in the grid's metres, as a pick in the window gives.
+
+        Returns
+        -------
+        str
+            One line: lon/lat, and land, or covered or not, and when the bloom reached it.
+        """
+        case = self.case
+        x, y = float(point[0]), float(point[1])
+        lon, lat = (float(v[0]) for v in case.projection.inverse(np.array([x]),
+                                                                  np.array([y])))
+        phi, time, _ = self.player.state()
+        domain = case.domain
+        dx, dy = domain.spacing
+        ox, oy = domain.grid.origin[:2]
+        ny, nx = domain.shape
+        i, j = (x - ox) / dx, (y - oy) / dy
+        where = f"{lon:.5f}, {lat:.5f}"
+        if not (0 <= i <= nx - 1 and 0 <= j <= ny - 1):
+            text = f"{where}: outside the lake's grid"
+        elif domain.solid[int(round(j)), int(round(i))]:
+            text = f"{where}: land"
+        else:
+            inside = [[j], [i]]
+            covered = ndimage.map_coordinates(np.asarray(phi, float), inside, order=1)[0] <= 0
+            arrival = float(np.asarray(case.simulation.arrival)[int(round(j)), int(round(i))])
+            if arrival <= time + 1e-6:
+                when = case.start + timedelta(seconds=arrival)
+                reached = f"reached {when:%Y-%m-%d %H:%M} (+{arrival / 3600:.1f} h)"
+            else:
+                reached = "not reached yet"
+            text = f"{where}: {'covered' if covered else 'clear'}, {reached}"
+        print(f"bloomfront: {text}", flush=True)
+        self._picked.input = text
+        self.plotter.render()
+        return text
 
     def tick(self) -> None:
         """One timer tick: step forward while playing."""
@@ -349,7 +426,13 @@ class Viewer:
             self._timer_id = None
 
     def save_screenshot(self) -> Path:
-        """Save the window's picture as a PNG in :attr:`screenshot_dir`; return its path."""
+        """Save the window's picture as a PNG in :attr:`screenshot_dir`; return its path.
+
+        Raises
+        ------
+        OSError
+            Naming the folder or the file, when it cannot be written (nothing is left).
+        """
         when = self.case.start + timedelta(seconds=float(self.player.state()[1]))
         stem = f"bloomfront-{_slug(self.case.name)}-{when:%Y%m%d-%H%M}"
         self.screenshot_dir.mkdir(parents=True, exist_ok=True)
@@ -358,8 +441,11 @@ class Viewer:
         while path.exists():
             path = self.screenshot_dir / f"{stem}-{n}.png"
             n += 1
-        with atomic_path(path) as tmp:
-            iio.imwrite(tmp, self.scene.screenshot(), extension=".png")
+        try:
+            with atomic_path(path) as tmp:
+                iio.imwrite(tmp, self.scene.screenshot(), extension=".png")
+        except OSError as error:  # named by its final name, not the temporary one
+            raise OSError(error.errno, error.strerror or str(error), str(path)) from None
         return path
 
     def show(self) -> None:

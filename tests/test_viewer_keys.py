@@ -178,7 +178,7 @@ def test_camera_keys(viewer):
 
 
 def test_every_key_is_documented():
-    assert set(KEYS) == {"space", "Right", "Left", "Home", "End", "t", "o", "s"}
+    assert set(KEYS) == {"space", "Right", "Left", "Home", "End", "t", "o", "s", "a"}
 
 
 def test_s_creates_the_screenshot_folder(tmp_path, capsys):

@@ -68,12 +68,12 @@ def xserver():
 class Window:
     """The viewer subprocess and its window, with xdotool to press keys in it."""
 
-    def __init__(self, display: str, folder: Path) -> None:
+    def __init__(self, display: str, folder: Path, script: str = SCRIPT) -> None:
         self.display, self.folder = display, folder
         env = {k: v for k, v in os.environ.items() if k != "VTK_DEFAULT_OPENGL_WINDOW"}
         env.update(DISPLAY=display, PYTHONPATH=str(ROOT), PYTHONWARNINGS="error")
-        script = folder / "run_viewer.py"
-        script.write_text(SCRIPT.format(tests=str(TESTS)))
+        text, script = script, folder / "run_viewer.py"
+        script.write_text(text.format(tests=str(TESTS)))
         self.out = open(folder / "viewer.out", "w+")
         self.err = open(folder / "viewer.err", "w+")
         self.process = subprocess.Popen(
@@ -115,9 +115,12 @@ class Window:
     def key(self, *keys: str) -> None:
         self.xdotool("key", "--delay", "60", *keys)
 
-    def screenshots(self) -> list[Path]:
+    def output(self) -> str:
         self.out.seek(0)
-        return [Path(p) for p in re.findall(r"screenshot saved to (.+)", self.out.read())]
+        return self.out.read()
+
+    def screenshots(self) -> list[Path]:
+        return [Path(p) for p in re.findall(r"screenshot saved to (.+)", self.output())]
 
     def screenshot(self) -> tuple[Path, np.ndarray]:
         """Press ``s`` and read the picture it saves."""

@@ -31,6 +31,8 @@ def param(
     hi: float | None = None,
     lo_open: bool = False,
     kind: str | None = None,
+    unit_key: str | None = None,
+    applies_to: tuple[str, ...] = (),
 ) -> Any:
     """Declare a scenario parameter.
 
@@ -47,14 +49,30 @@ def param(
     kind : {"path", "outpath", "bool", "int", "float", "str", "pair", "list"}, optional
         How the TOML value is read when it is not a quantity: "path" is resolved against
         the scenario's folder, "outpath" is kept as written (relative to the output folder);
-        a "list" with a ``unit`` is a list of quantities.
+        a "list" with a ``unit`` is a list of quantities; a "unit" is the name of a unit
+        of dimension ``unit`` ("m/h"), kept as written.
+    unit_key : str, optional
+        A "unit" key of the same table whose unit this quantity takes when written as a
+        bare number (``[growth] speed = 2`` with ``unit = "m/h"`` is 2 m/h).
+    applies_to : tuple of str, optional
+        For a "unit" key: the file keys whose numbers it is the unit of (besides the bare
+        numbers that name it as their ``unit_key``); given with none of them, it is an
+        error.
 
     Returns
     -------
     dataclasses.Field
         A field carrying the declaration in its metadata.
     """
-    meta = {"unit": unit, "lo": lo, "hi": hi, "lo_open": lo_open, "kind": kind}
+    meta = {
+        "unit": unit,
+        "lo": lo,
+        "hi": hi,
+        "lo_open": lo_open,
+        "kind": kind,
+        "unit_key": unit_key,
+        "applies_to": applies_to,
+    }
     if isinstance(default, list | dict):
         raise TypeError("use a tuple for list defaults")
     return dataclasses.field(default=default, metadata=meta)
@@ -77,25 +95,34 @@ def _number(value: Any, name: str, integer: bool) -> float | int:
     if isinstance(value, bool) or not isinstance(value, int | float):
         if isinstance(value, str):
             try:
-                value = float(value) if not integer else int(value)
+                number = float(value) if not integer else int(value)
             except ValueError:
                 pass
             else:
-                return value
+                return _number(number, name, integer)
         raise ScenarioError(f"{name} = {value!r} is not a {'whole ' if integer else ''}number")
+    if not math.isfinite(value):
+        raise ScenarioError(f"{name} = {value!r} is not a number here; give a finite number")
     if integer and (isinstance(value, float) and not value.is_integer()):
         raise ScenarioError(f"{name} = {value!r} is not a whole number")
     return int(value) if integer else float(value)
 
 
-def _read(value: Any, f: dataclasses.Field, name: str, base: Path | None) -> Any:
+def _read(
+    value: Any, f: dataclasses.Field, name: str, base: Path | None, factor: float = 1.0
+) -> Any:
+    """Read one TOML value; a bare number of a quantity is scaled by ``factor`` (its unit)."""
     unit, kind = f.metadata.get("unit"), f.metadata.get("kind")
+    if kind == "unit":
+        units.unit_factor(value, unit, name=name)  # a unit of its dimension
+        return value
     if kind == "list":
         if not isinstance(value, list | tuple):
             raise ScenarioError(f"{name} = {value!r} is not a list")
         return tuple(value if unit is None else (units.parse(v, unit, name=name) for v in value))
     if unit is not None:
-        return units.parse(value, unit, name=name)
+        scale = factor if units.is_bare_number(value) else 1.0
+        return units.parse(value, unit, name=name) * scale
     if kind in ("path", "outpath"):
         if not isinstance(value, str) or not value:
             raise ScenarioError(f"{name} = {value!r} is not a file name")
@@ -162,11 +189,44 @@ def from_table(
         if key not in fields:
             raise unknown_key(key, list(fields), f"{where} [{section}]")
     try:
+        factors = _unit_keys(table, fields, section)
         for key, value in table.items():
-            kwargs[key] = _read(value, fields[key], f"{section}.{key}", base)
+            factor = factors.get(fields[key].metadata.get("unit_key"), 1.0)
+            kwargs[key] = _read(value, fields[key], f"{section}.{key}", base, factor)
         return cls(**kwargs)
     except ScenarioError as error:
         raise ScenarioError(f"{where}: {error}") from None
+
+
+def _unit_keys(
+    table: Mapping, fields: dict[str, dataclasses.Field], section: str
+) -> dict[str, float]:
+    """Return the SI factor of each unit key the table gives; refuse one that applies to nothing.
+
+    A unit key applies to the bare numbers of the quantities that name it and to the files
+    of its ``applies_to``.
+    """
+    factors = {}
+    for key, f in fields.items():
+        if f.metadata.get("kind") != "unit" or key not in table:
+            continue
+        name = f"{section}.{key}"
+        factors[key] = units.unit_factor(table[key], f.metadata["unit"], name=name)
+        numbers = [
+            k
+            for k, g in fields.items()
+            if g.metadata.get("unit_key") == key and k in table and units.is_bare_number(table[k])
+        ]
+        files = [k for k in f.metadata.get("applies_to", ()) if k in table]
+        if not numbers and not files:
+            targets = [k for k, g in fields.items() if g.metadata.get("unit_key") == key]
+            files = " or ".join(f.metadata.get("applies_to", ()))
+            raise ScenarioError(
+                f"{name} = {table[key]!r} applies to nothing here (it is the unit of "
+                f"{' or '.join(targets)} written as a bare number, and of the {files} "
+                "file's values); drop it"
+            )
+    return factors
 
 
 def check(obj: Any, section: str) -> None:

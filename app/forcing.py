@@ -33,8 +33,11 @@ __all__ = [
     "StationDrift",
     "StationSeries",
     "read_lonlat_grid",
+    "check_speeds",
+    "check_times",
     "read_station_csv",
     "sample_lonlat_grid",
+    "sample_on_lake",
     "towards_vector",
     "wind_drift",
 ]
@@ -47,6 +50,10 @@ COMPASS = {
 
 _TIME = ("time", "datetime", "date_time", "timestamp", "date", "t", "time_s")
 _SPEED = ("speed", "wind_speed", "windspeed", "ws", "wspd", "ff", "spd")
+#: Station rows closer in time than this (or than 1 % of the median interval) to the row
+#: before are merged into it: a sensor's double logging, not weather.
+MERGE_S = 1.0
+
 _DIRECTION = ("direction", "wind_direction", "winddirection", "wd", "wdir", "dir", "dd")
 
 
@@ -125,11 +132,14 @@ class StationSeries:
         Wind speed in m/s.
     direction : numpy.ndarray
         Direction the wind blows from, degrees clockwise from north.
+    notes : tuple of str
+        One-line notes on what reading did (rows merged).
     """
 
     times: tuple[datetime, ...]
     speed: np.ndarray
     direction: np.ndarray
+    notes: tuple[str, ...] = ()
 
 
 def read_station_csv(path: str | Path, *, speed_unit: str = "m/s") -> StationSeries:
@@ -139,7 +149,11 @@ def read_station_csv(path: str | Path, *, speed_unit: str = "m/s") -> StationSer
     ``direction``/``wd``/``dir``; case does not matter, and a unit in brackets such as
     ``speed (km/h)`` overrides ``speed_unit``). Times are ISO 8601 date-times; directions are
     degrees or compass points ("NE", "SSW"), the way the wind blows from. Rows with an
-    empty or non-numeric speed or direction (sensor gaps, "calm", "variable") are skipped.
+    empty, NaN or non-numeric speed or direction (sensor gaps, "calm", "variable") are
+    skipped. A speed outside 0 to :data:`app.units.MAX_WIND_SPEED` or a direction outside
+    -360 to 360 degrees (fill values such as -9999) is refused with its line. Rows less than
+    :data:`MERGE_S` (or 1 % of the median interval) after the row before are merged into it
+    (the first kept), with a note.
 
     Parameters
     ----------
@@ -156,8 +170,8 @@ def read_station_csv(path: str | Path, *, speed_unit: str = "m/s") -> StationSer
     Raises
     ------
     ScenarioError
-        When the file is missing, a column is missing, a time does not parse, times do not
-        increase, or fewer than one usable row remains.
+        When the file is missing, a column is missing, a time does not parse, a value is
+        out of range, times go back, or fewer than one usable row remains.
     """
     path = Path(path)
     try:
@@ -176,7 +190,7 @@ def read_station_csv(path: str | Path, *, speed_unit: str = "m/s") -> StationSer
     factor = units.parse(
         f"1 {_unit_in_header(header[isp]) or speed_unit}", "speed", name=f"{path} speed unit"
     )
-    times, speed, direction = [], [], []
+    times, speed, direction, lines = [], [], [], []
     for line, row in enumerate(rows[1:], start=2):
         try:
             when = datetime.fromisoformat(row[it].strip())
@@ -189,20 +203,114 @@ def read_station_csv(path: str | Path, *, speed_unit: str = "m/s") -> StationSer
             s, d = float(row[isp]), _direction(row[idr])
         except (ValueError, IndexError):
             continue
-        if not (np.isfinite(s) and np.isfinite(d)) or s < 0:
+        if np.isnan(s) or np.isnan(d):
             continue
+        gap = "; if it marks a gap (a fill value), leave the cell empty"
+        if not 0.0 <= s * factor <= units.MAX_WIND_SPEED:
+            raise ScenarioError(
+                f"{path}, line {line}: speed {row[isp].strip()} is not a wind speed (0 to "
+                f"{units.MAX_WIND_SPEED:g} m/s){gap}"
+            )
+        if not -360.0 <= d <= 360.0:
+            raise ScenarioError(
+                f"{path}, line {line}: direction {row[idr].strip()} is not a direction in "
+                f"degrees (0 to 360){gap}"
+            )
         times.append(when)
         speed.append(s * factor)
         direction.append(d % 360.0)
+        lines.append(line)
     if not times:
         raise ScenarioError(f"{path}: no row has a usable speed and direction")
     try:
-        steps = [(b - a).total_seconds() for a, b in zip(times, times[1:], strict=False)]
+        steps = np.array([(b - a).total_seconds() for a, b in zip(times, times[1:], strict=False)])
     except TypeError:
         raise ScenarioError(f"{path}: times mix zones given and not given") from None
-    if any(step <= 0 for step in steps):
-        raise ScenarioError(f"{path}: times must increase from row to row")
-    return StationSeries(tuple(times), np.array(speed), np.array(direction))
+    if (steps < 0).any():
+        k = int(np.argmax(steps < 0))
+        raise ScenarioError(
+            f"{path}, line {lines[k + 1]}: time {times[k + 1].isoformat()} comes before "
+            f"line {lines[k]}'s {times[k].isoformat()}; sort the rows by time"
+        )
+    keep = _merge_close(steps)
+    notes = ()
+    if not keep.all():
+        merged = [lines[k] for k in np.flatnonzero(~keep)]
+        shown = ", ".join(map(str, merged[:5])) + (", ..." if len(merged) > 5 else "")
+        notes = (
+            f"{path}: merged {len(merged)} row(s) logged within "
+            f"{units.format_duration(_merge_gap(steps))} of the row before into it (line "
+            f"{shown}; the first of each kept)",
+        )
+    pick = np.flatnonzero(keep)
+    return StationSeries(
+        tuple(times[k] for k in pick),
+        np.array(speed)[pick],
+        np.array(direction)[pick],
+        notes,
+    )
+
+
+def _merge_gap(steps: np.ndarray) -> float:
+    """Seconds under which a sample is merged into the one before (see :data:`MERGE_S`)."""
+    positive = steps[steps > 0]
+    return max(MERGE_S, 0.01 * float(np.median(positive))) if positive.size else MERGE_S
+
+
+def _merge_close(steps: np.ndarray) -> np.ndarray:
+    """Return which samples to keep: each one at least the merge gap after the last kept."""
+    gap = _merge_gap(steps)
+    keep = np.ones(steps.size + 1, dtype=bool)
+    since = 0.0
+    for k, step in enumerate(steps, start=1):
+        since += step
+        if since < gap:
+            keep[k] = False
+        else:
+            since = 0.0
+    return keep
+
+
+def check_times(t: np.ndarray, duration: float, what: str, shown: Sequence[str]) -> str | None:
+    """Refuse forcing times that miss the run; return a note when they cover part of it.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Increasing sample times in seconds since the start.
+    duration : float
+        The run's length in seconds.
+    what : str
+        What the samples are, for messages ("wind.csv: the station").
+    shown : sequence of str
+        The first and last sample times as the user wrote them.
+
+    Returns
+    -------
+    str or None
+        A note saying what is held outside the samples, or None when they cover the run.
+
+    Raises
+    ------
+    ScenarioError
+        When no sample falls within the run and the samples do not span it.
+    """
+    first, last = float(t[0]), float(t[-1])
+    run = f"the run (0 to {units.format_duration(duration)} after the start)"
+    if last < 0 or first > duration:
+        raise ScenarioError(
+            f"{what} runs from {shown[0]} to {shown[-1]}, outside {run}; give the start "
+            "(the scenario's start) within it, or data for the run's period"
+        )
+    held = []
+    if first > 0:
+        held.append(f"the first sample is held for the {units.format_duration(first)} before it")
+    if last < duration:
+        after = units.format_duration(duration - last)
+        held.append(f"the last sample is held for the {after} after it")
+    if not held:
+        return None
+    return f"{what} covers only part of {run}: {' and '.join(held)}"
 
 
 def _seconds_since(times: Sequence[datetime], start: datetime) -> np.ndarray:
@@ -237,6 +345,7 @@ class StationDrift:
     """
 
     def __init__(self, series: StationSeries, start: datetime, factor: float = 0.03) -> None:
+        self.series = series
         self.t = _seconds_since(series.times, start)
         self.ux, self.uy = wind_drift(series.speed, series.direction, factor)
 
@@ -259,12 +368,15 @@ class LonLatGrid:
         Arrays shaped (ny, nx), or (nt, ny, nx) with ``time_s``.
     time_s : numpy.ndarray or None
         Increasing times in seconds since the start, for time-varying fields.
+    path : pathlib.Path or None
+        The file it was read from, for messages.
     """
 
     lon: np.ndarray
     lat: np.ndarray
     values: dict[str, np.ndarray]
     time_s: np.ndarray | None = None
+    path: Path | None = None
 
 
 def _read_asc(path: Path) -> LonLatGrid:
@@ -274,10 +386,13 @@ def _read_asc(path: Path) -> LonLatGrid:
         raise ScenarioError(
             f"{path}: the grid is in {raster.crs.name}; give it in lon/lat degrees (WGS84)"
         )
+    for key, value in (("xllcorner", raster.x0), ("yllcorner", raster.y0)):
+        if not np.isfinite(value):
+            raise ScenarioError(f"{path}: the header's {key} is {value}; give it in degrees")
     ny, nx = raster.values.shape
     lon = raster.x0 + raster.dx * np.arange(nx)
     lat = raster.y0 + raster.dy * np.arange(ny)
-    return LonLatGrid(lon, lat, {"value": raster.values})
+    return LonLatGrid(lon, lat, {"value": raster.values}, path=path)
 
 
 def _read_npz(path: Path) -> LonLatGrid:
@@ -290,11 +405,30 @@ def _read_npz(path: Path) -> LonLatGrid:
             raise ScenarioError(f"{path}: needs 1-D arrays lon and lat")
     lon, lat = arrays.pop("lon"), arrays.pop("lat")
     time_s = arrays.pop("time_s", None)
+    for key, axis in (("lon", lon), ("lat", lat), ("time_s", time_s)):
+        if axis is not None and not np.isfinite(axis).all():
+            k = int(np.argmax(~np.isfinite(axis.ravel())))
+            raise ScenarioError(
+                f"{path}: {key} holds {axis.ravel()[k]} at index {k}; every {key} must be a "
+                "finite number"
+            )
+    if time_s is not None:
+        if time_s.ndim != 1:
+            raise ScenarioError(
+                f"{path}: time_s must be 1-D (one time in seconds per layer), got shape "
+                f"{time_s.shape}"
+            )
+        if (np.diff(time_s) <= 0).any():
+            k = int(np.argmax(np.diff(time_s) <= 0)) + 1
+            raise ScenarioError(
+                f"{path}: time_s must increase; time_s[{k}] = {time_s[k]:g} follows "
+                f"{time_s[k - 1]:g}"
+            )
     want = (lat.size, lon.size) if time_s is None else (time_s.size, lat.size, lon.size)
     for key, value in arrays.items():
         if value.shape != want:
             raise ScenarioError(f"{path}: {key} has shape {value.shape}, expected {want}")
-    return LonLatGrid(lon, lat, arrays, time_s)
+    return LonLatGrid(lon, lat, arrays, time_s, path)
 
 
 def read_lonlat_grid(path: str | Path) -> LonLatGrid:
@@ -365,6 +499,7 @@ def sample_lonlat_grid(
         Values at the points; with a time axis, shape (nt, *lon.shape).
     """
     values = grid.values[key]
+    lon = _wrap(grid, lon)
     pts = np.stack(
         [
             np.clip(lat, grid.lat[0], grid.lat[-1]).ravel(),
@@ -381,6 +516,120 @@ def sample_lonlat_grid(
     ).reshape(len(layers), *np.shape(lon))
     out = np.where(np.isfinite(out), out, fill)
     return out if values.ndim == 3 else out[0]
+
+
+def _wrap(grid: LonLatGrid, lon: np.ndarray) -> np.ndarray:
+    """Longitudes in the grid's convention: 0 to 360 for a grid past 180 E."""
+    return np.mod(lon, 360.0) if grid.lon[-1] > 180.0 else lon
+
+
+def check_speeds(grid: LonLatGrid, key: str, scale: float, limit: float, what: str) -> None:
+    """Refuse a value that, times ``scale``, is faster than ``limit`` m/s, naming its cell.
+
+    Parameters
+    ----------
+    grid : LonLatGrid
+        The grid (NaN is no data and is not checked).
+    key : str
+        Which array.
+    scale : float
+        m/s per unit of the file's values (unit and factor).
+    limit : float
+        The fastest physical speed, m/s.
+    what : str
+        What the speed is, for messages ("growth").
+
+    Raises
+    ------
+    ScenarioError
+        For the first value out of range: the file, the array, the cell, its lon/lat.
+    """
+    values = np.abs(grid.values[key] * scale)
+    bad = np.argwhere(values > limit)  # NaN compares False: no data is not checked
+    if not bad.size:
+        return
+    cell = tuple(int(i) for i in bad[0])
+    j, i = cell[-2:]
+    when = f", time_s {grid.time_s[cell[0]]:g}" if len(cell) == 3 else ""
+    fill = (
+        "declare a fill value in the header's NODATA_value line"
+        if grid.path is not None and grid.path.suffix.lower() == ".asc"
+        else "mark missing data as NaN"
+    )
+    raise ScenarioError(
+        f"{grid.path}: {key}{list(cell)} = {grid.values[key][cell]:g} (lon {grid.lon[i]:g}, "
+        f"lat {grid.lat[j]:g}{when}) is a {what} of {values[cell]:g} m/s, beyond any "
+        f"({limit:g} m/s); check the unit, or {fill}"
+    )
+
+
+def sample_on_lake(
+    grid: LonLatGrid,
+    key: str,
+    lon: np.ndarray,
+    lat: np.ndarray,
+    water: np.ndarray,
+    *,
+    assumed: str,
+) -> tuple[np.ndarray, tuple[str, ...]]:
+    """Sample a grid on the lake, refusing one that misses it; note what is assumed.
+
+    Parameters
+    ----------
+    grid : LonLatGrid
+        The grid.
+    key : str
+        Which array.
+    lon, lat : numpy.ndarray
+        The lake grid's points, (ny, nx).
+    water : numpy.ndarray of bool
+        Which of them are water.
+    assumed : str
+        What stands where the grid has no data ("growth 0").
+
+    Returns
+    -------
+    values : numpy.ndarray
+        As :func:`sample_lonlat_grid`, with ``assumed``'s value (0) where there is no data.
+    notes : tuple of str
+        One line each where the grid covers only part of the lake, or has no data over
+        part of it.
+
+    Raises
+    ------
+    ScenarioError
+        When the grid does not overlap the lake's water, or has no data on it at all.
+    """
+    wlon, wlat = _wrap(grid, lon)[water], lat[water]
+    inside = (wlon >= grid.lon[0]) & (wlon <= grid.lon[-1])
+    inside &= (wlat >= grid.lat[0]) & (wlat <= grid.lat[-1])
+    span = f"lon {grid.lon[0]:g} to {grid.lon[-1]:g}, lat {grid.lat[0]:g} to {grid.lat[-1]:g}"
+    if not inside.any():
+        raise ScenarioError(
+            f"{grid.path}: the grid ({span}) does not overlap the lake (lon "
+            f"{wlon.min():.4g} to {wlon.max():.4g}, lat {wlat.min():.4g} to {wlat.max():.4g}); "
+            "check its lon and lat"
+        )
+    values = sample_lonlat_grid(grid, key, lon, lat, fill=np.nan)
+    layers = values.reshape(-1, *lon.shape)[:, water]
+    missing = ~np.isfinite(layers).any(axis=0)
+    if missing.all():
+        raise ScenarioError(
+            f"{grid.path}: {key} has no data (NaN or NODATA) anywhere on the lake's water; "
+            "check the file"
+        )
+    notes = []
+    if not inside.all():
+        notes.append(
+            f"{grid.path} ({span}) covers {100 * inside.mean():.0f}% of the lake's water; "
+            "beyond it the nearest edge value is held"
+        )
+    if missing.any():
+        notes.append(
+            f"{grid.path}: {key} has no data over {100 * missing.mean():.0f}% of the lake's "
+            f"water; {assumed} is assumed there"
+        )
+    return np.where(np.isfinite(values), values, 0.0), tuple(notes)
 
 
 class GriddedDrift:

@@ -20,11 +20,12 @@ import numpy as np
 
 from app._params import check, from_table, param, unknown_key
 from app.errors import ScenarioError
-from app.units import format_duration, parse
+from app.units import MAX_DRIFT_SPEED, MAX_GROWTH_SPEED, MAX_WIND_SPEED, format_duration, parse
 
 __all__ = [
     "DEFAULT_START",
     "DEFAULT_TOML",
+    "MAX_OUTPUT_TIMES",
     "DriftSpec",
     "GridSpec",
     "GrowthSpec",
@@ -45,6 +46,9 @@ __all__ = [
 
 #: Simulated clock at time 0 when a scenario gives no ``start`` (and no station series).
 DEFAULT_START = datetime(2021, 5, 30, 8, 0, tzinfo=timezone(timedelta(hours=8)))
+
+#: Most output times a run may record: each is a frame and a .vti file of the whole grid.
+MAX_OUTPUT_TIMES = 5000
 
 #: The built-in default scenario (also ``examples/taihu.toml``).
 DEFAULT_TOML = """\
@@ -273,20 +277,23 @@ class GrowthSpec(_Section):
     Parameters
     ----------
     speed : float
-        Normal speed in m/s ("0.5 m/h", "0.25 km/day"); negative for die-off.
+        Normal speed in m/s ("0.5 m/h", "0.25 km/day"); negative for die-off. At most
+        :data:`app.units.MAX_GROWTH_SPEED` (1 m/s) either way.
     raster : pathlib.Path, optional
         A lon/lat grid of speeds (ESRI ASCII .asc, or .npz with lon, lat, value).
-    unit : str
-        Unit of the raster's values ("m/h").
+    unit : str, optional
+        Unit of the raster's values and of a speed written as a bare number ("m/h");
+        by default m/s. Given with neither, it is an error.
     """
 
     SECTION: ClassVar[str] = "growth"
-    speed: float = param(0.0, unit="speed", lo=-10.0, hi=10.0)
+    speed: float = param(
+        0.0, unit="speed", lo=-MAX_GROWTH_SPEED, hi=MAX_GROWTH_SPEED, unit_key="unit"
+    )
     raster: Path | None = param(kind="path")
-    unit: str = param("m/s", kind="str")
+    unit: str | None = param(kind="unit", unit="speed", applies_to=("raster",))
 
     def _validate(self) -> None:
-        parse(f"1 {self.unit}", "speed", name="growth.unit")
         if self.raster is not None and self.speed != 0.0:
             raise ScenarioError("[growth] gives speed and raster; give only one")
 
@@ -302,34 +309,40 @@ class DriftSpec(_Section):
     Parameters
     ----------
     speed, towards : float, optional
-        Constant surface drift: speed in m/s ("2 km/h") and the direction it goes towards.
+        Constant surface drift: speed in m/s ("2 km/h", at most
+        :data:`app.units.MAX_DRIFT_SPEED`, 10 m/s) and the direction it goes towards.
     wind_speed, wind_from : float, optional
-        Constant wind: speed in m/s and the direction it blows from.
+        Constant wind: speed in m/s (at most :data:`app.units.MAX_WIND_SPEED`, 75 m/s)
+        and the direction it blows from.
     station : pathlib.Path, optional
         Wind station time series, CSV with columns time, speed, direction (from).
-    speed_unit : str
-        Unit of the station's speed column ("m/s", "km/h", "knots").
+    speed_unit : str, optional
+        Unit of the station's speed column, of the field's u and v, and of a speed or
+        wind_speed written as a bare number ("m/s", the default, "km/h", "knots"); a unit
+        in the station's header wins. Given with none of them, it is an error.
     wind_factor : float
         Surface drift as a fraction of the wind speed (about 0.03).
     field : pathlib.Path, optional
-        Gridded drift field (.npz with lon, lat, u, v, optionally time_s), in m/s.
+        Gridded drift field (.npz with lon, lat, u, v, optionally time_s), in m/s (or
+        ``speed_unit``).
     field_factor : float
         Factor applied to the field (1 for currents; about 0.03 for a wind field).
     """
 
     SECTION: ClassVar[str] = "drift"
-    speed: float | None = param(unit="speed", lo=0.0, hi=20.0)
+    speed: float | None = param(unit="speed", lo=0.0, hi=MAX_DRIFT_SPEED, unit_key="speed_unit")
     towards: float | None = param(kind="float", lo=-360.0, hi=360.0)
-    wind_speed: float | None = param(unit="speed", lo=0.0, hi=100.0)
+    wind_speed: float | None = param(
+        unit="speed", lo=0.0, hi=MAX_WIND_SPEED, unit_key="speed_unit"
+    )
     wind_from: float | None = param(kind="float", lo=-360.0, hi=360.0)
     station: Path | None = param(kind="path")
-    speed_unit: str = param("m/s", kind="str")
+    speed_unit: str | None = param(kind="unit", unit="speed", applies_to=("station", "field"))
     wind_factor: float = param(0.03, kind="float", lo=0.0, hi=1.0)
     field: Path | None = param(kind="path")
     field_factor: float = param(1.0, kind="float", lo=-10.0, hi=10.0)
 
     def _validate(self) -> None:
-        parse(f"1 {self.speed_unit}", "speed", name="drift.speed_unit")
         _one_of(self, ("speed", "wind_speed", "station", "field"), self.SECTION, required=False)
         if (self.speed is None) != (self.towards is None):
             raise ScenarioError("[drift] speed and towards go together; give both")
@@ -352,7 +365,8 @@ class OutputSpec(_Section):
     Parameters
     ----------
     frames : int
-        Number of output times, evenly spaced from 0 to the duration (both included).
+        Number of output times, evenly spaced from 0 to the duration (both included); at
+        most :data:`MAX_OUTPUT_TIMES`, as for ``every`` and ``times``.
     every : float, optional
         Time between output times in seconds ("1 h"), instead of ``frames``.
     times : tuple of float, optional
@@ -370,7 +384,7 @@ class OutputSpec(_Section):
     """
 
     SECTION: ClassVar[str] = "output"
-    frames: int = param(25, kind="int", lo=2, hi=100000)
+    frames: int = param(25, kind="int", lo=2, hi=MAX_OUTPUT_TIMES)
     every: float | None = param(unit="time", lo=0.0, lo_open=True)
     times: tuple[float, ...] | None = param(kind="list", unit="time", lo=0.0)
     movie: Path | None = param(kind="outpath")
@@ -381,6 +395,11 @@ class OutputSpec(_Section):
     def _validate(self) -> None:
         if self.every is not None and self.times is not None:
             raise ScenarioError("[output] gives every and times; give only one")
+        if self.times is not None and len(self.times) > MAX_OUTPUT_TIMES:
+            raise ScenarioError(
+                f"output.times lists {len(self.times)} times; a run records at most "
+                f"{MAX_OUTPUT_TIMES}"
+            )
         if self.movie is not None and self.movie.suffix.lower() not in (".mp4", ".gif"):
             raise ScenarioError(f"movie {str(self.movie)!r} must end in .mp4 or .gif")
 
@@ -396,7 +415,13 @@ class OutputSpec(_Section):
         -------
         numpy.ndarray
             Output times, the first 0 and the last ``duration``.
+
+        Raises
+        ------
+        ScenarioError
+            When they would be more than :data:`MAX_OUTPUT_TIMES`.
         """
+        self.check_count(duration)
         if self.times is not None:
             inner = [t for t in self.times if 0 < t < duration]
             times = np.unique(np.array([0.0, *inner, duration]))
@@ -406,6 +431,30 @@ class OutputSpec(_Section):
         else:
             times = np.linspace(0.0, duration, self.frames)
         return times
+
+    def check_count(self, duration: float) -> None:
+        """Raise when the output times over ``duration`` would be more than a run can write.
+
+        Parameters
+        ----------
+        duration : float
+            Simulated duration in seconds.
+
+        Raises
+        ------
+        ScenarioError
+            Naming the key, what it asks for and :data:`MAX_OUTPUT_TIMES`.
+        """
+        if self.every is None or self.times is not None:
+            return  # frames and times are bounded by their own ranges
+        count = duration / self.every + 1
+        if count > MAX_OUTPUT_TIMES:
+            raise ScenarioError(
+                f"output.every = {format_duration(self.every)} over "
+                f"{format_duration(duration)} asks for {count:.3g} output times; a run records "
+                f"at most {MAX_OUTPUT_TIMES} (a frame and a .vti file each): give a longer "
+                "every or fewer frames"
+            )
 
 
 def parse_size(value: Any, name: str = "render.size") -> tuple[int, int]:
@@ -611,6 +660,10 @@ class Scenario:
     def __post_init__(self) -> None:
         if not (np.isfinite(self.duration) and self.duration > 0):
             raise ScenarioError(f"{self.source}: duration must be more than 0 s")
+        try:
+            self.output.check_count(self.duration)
+        except ScenarioError as error:
+            raise ScenarioError(f"{self.source}: {error}") from None
         late = [t for t in self.output.times or () if t > self.duration]
         if late:
             raise ScenarioError(
@@ -712,9 +765,7 @@ def parse_scenario(
             tables = [tables]
         if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
             raise ScenarioError(f"{source}: {key} must be [[{key}]] tables with {columns}")
-        kw[key] = tuple(
-            from_table(cls, t, section=key, where=source, base=base) for t in tables
-        )
+        kw[key] = tuple(from_table(cls, t, section=key, where=source, base=base) for t in tables)
     names = [p.name for p in kw["points"]]
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
@@ -742,10 +793,16 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is not a statement
     except FileNotFoundError:
         raise ScenarioError(f"scenario file {str(path)!r} not found") from None
-    except (OSError, UnicodeDecodeError) as error:
+    except UnicodeDecodeError as error:
+        line = path.read_bytes()[: error.start].count(b"\n") + 1
+        raise ScenarioError(
+            f"{path}, line {line}: the file is not UTF-8 (byte 0x{error.object[error.start]:02x}"
+            "); save it as UTF-8"
+        ) from None
+    except OSError as error:
         reason = getattr(error, "strerror", None) or str(error)
         raise ScenarioError(f"cannot read scenario file {str(path)!r}: {reason}") from None
     try:

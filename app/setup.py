@@ -21,6 +21,7 @@ from app.scenario import DEFAULT_START, Scenario
 from gis.bloom import BloomStart, read_bloom_phi
 
 __all__ = [
+    "MAX_RUN_STEPS",
     "auto_seed",
     "build_case",
     "grid_lonlat",
@@ -32,6 +33,11 @@ __all__ = [
     "make_terrain",
     "start_time",
 ]
+
+
+#: Most solver steps a run may take (at a few milliseconds a step, about an hour): a
+#: duration or max_dt that asks for more would not end in any useful time.
+MAX_RUN_STEPS = 1_000_000
 
 
 def lake_grid(scenario: Scenario) -> tuple[solver.Domain, gis.Projection, str]:
@@ -305,7 +311,10 @@ def _cleaning_note(bloom: BloomStart) -> str:
 
 
 def make_growth(
-    scenario: Scenario, domain: solver.Domain, projection: gis.Projection
+    scenario: Scenario,
+    domain: solver.Domain,
+    projection: gis.Projection,
+    notes: list[str] | None = None,
 ) -> float | np.ndarray:
     """Return the normal speed of the patch edge: the scenario's value, or its raster.
 
@@ -317,6 +326,8 @@ def make_growth(
         The grid the raster is sampled on.
     projection : gis.Projection
         The grid's metres to lon/lat.
+    notes : list of str, optional
+        Where to add a note when the raster covers only part of the lake.
 
     Returns
     -------
@@ -326,7 +337,8 @@ def make_growth(
     Raises
     ------
     ScenarioError
-        When the raster is missing or does not hold one array ``value``.
+        When the raster is missing, does not hold one array ``value``, misses the lake, has
+        no data on it, or holds a speed beyond :data:`app.units.MAX_GROWTH_SPEED`.
     """
     spec = scenario.growth
     if spec.raster is None:
@@ -334,9 +346,15 @@ def make_growth(
     field = forcing.read_lonlat_grid(spec.raster)
     if "value" not in field.values or field.time_s is not None:
         raise ScenarioError(f"{spec.raster}: a growth raster holds one array, 'value'")
+    scale = units.unit_factor(spec.unit or "m/s", "speed", name="growth.unit")
+    forcing.check_speeds(field, "value", scale, units.MAX_GROWTH_SPEED, "growth")
     lon, lat = grid_lonlat(domain, projection)
-    scale = units.parse(f"1 {spec.unit}", "speed")
-    return scale * forcing.sample_lonlat_grid(field, "value", lon, lat, fill=0.0)
+    value, found = forcing.sample_on_lake(
+        field, "value", lon, lat, ~domain.solid, assumed="growth 0"
+    )
+    if notes is not None:
+        notes.extend(found)
+    return scale * value
 
 
 def start_time(scenario: Scenario) -> datetime:
@@ -356,13 +374,17 @@ def start_time(scenario: Scenario) -> datetime:
         return scenario.start
     if scenario.drift.station is not None:
         return forcing.read_station_csv(
-            scenario.drift.station, speed_unit=scenario.drift.speed_unit
+            scenario.drift.station, speed_unit=scenario.drift.speed_unit or "m/s"
         ).times[0]
     return DEFAULT_START
 
 
 def make_drift(
-    scenario: Scenario, domain: solver.Domain, projection: gis.Projection, start: datetime
+    scenario: Scenario,
+    domain: solver.Domain,
+    projection: gis.Projection,
+    start: datetime,
+    notes: list[str] | None = None,
 ) -> forcing.DriftArg:
     """Return the drift argument of :class:`solver.Simulation` for a scenario.
 
@@ -376,13 +398,23 @@ def make_drift(
         Lon/lat of the grid (for gridded fields).
     start : datetime
         Simulated clock at t = 0 (for station series).
+    notes : list of str, optional
+        Where to add notes: rows merged, and forcing that covers only part of the lake or
+        of the run (and what is assumed beyond).
 
     Returns
     -------
     tuple or callable
         ``(ux, uy)`` in m/s (floats or arrays), or ``drift(t) -> (ux, uy)``.
+
+    Raises
+    ------
+    ScenarioError
+        When a station or field misses the run's period or the lake, has no data on it, or
+        holds a speed beyond any wind or current.
     """
     spec = scenario.drift
+    notes = [] if notes is None else notes
     if spec.kind == "constant":
         ux, uy = forcing.towards_vector(spec.speed, spec.towards)
         return float(ux), float(uy)
@@ -390,16 +422,32 @@ def make_drift(
         ux, uy = forcing.wind_drift(spec.wind_speed, spec.wind_from, spec.wind_factor)
         return float(ux), float(uy)
     if spec.kind == "station":
-        series = forcing.read_station_csv(spec.station, speed_unit=spec.speed_unit)
-        return forcing.StationDrift(series, start, spec.wind_factor)
+        series = forcing.read_station_csv(spec.station, speed_unit=spec.speed_unit or "m/s")
+        drift = forcing.StationDrift(series, start, spec.wind_factor)
+        shown = [series.times[0].isoformat(), series.times[-1].isoformat()]
+        note = forcing.check_times(drift.t, scenario.duration, f"{spec.station}", shown)
+        notes.extend([*series.notes, *([note] if note else [])])
+        return drift
     if spec.kind == "field":
         field = forcing.read_lonlat_grid(spec.field)
         if not {"u", "v"} <= set(field.values):
             raise ScenarioError(f"{spec.field}: a drift field holds arrays 'u' and 'v' (m/s)")
+        scale = spec.field_factor * units.unit_factor(
+            spec.speed_unit or "m/s", "speed", name="drift.speed_unit"
+        )
+        for key in ("u", "v"):
+            forcing.check_speeds(field, key, scale, units.MAX_DRIFT_SPEED, "drift")
+        if field.time_s is not None and field.time_s.size > 1:
+            shown = [f"{field.time_s[0]:g} s", f"{field.time_s[-1]:g} s after the start"]
+            note = forcing.check_times(field.time_s, scenario.duration, f"{spec.field}", shown)
+            notes.extend([note] if note else [])
         lon, lat = grid_lonlat(domain, projection)
-        ux = spec.field_factor * forcing.sample_lonlat_grid(field, "u", lon, lat)
-        uy = spec.field_factor * forcing.sample_lonlat_grid(field, "v", lon, lat)
-        drift = forcing.GriddedDrift(ux, uy, field.time_s)
+        (ux, found), (uy, _) = (
+            forcing.sample_on_lake(field, key, lon, lat, ~domain.solid, assumed="no drift")
+            for key in ("u", "v")
+        )
+        notes.extend(found)
+        drift = forcing.GriddedDrift(scale * ux, scale * uy, field.time_s)
         return drift.steady if drift.steady is not None else drift
     return 0.0, 0.0
 
@@ -429,7 +477,7 @@ def make_terrain(scenario: Scenario, domain: solver.Domain, projection: gis.Proj
     """
     spec = scenario.terrain
     if not spec.show:
-        return None
+        return None  # build_case notes a DEM that is not drawn
     if spec.dem is not None and not spec.dem.is_file():
         raise ScenarioError(f"terrain DEM file {str(spec.dem)!r} not found")
     return gis.terrain(
@@ -457,6 +505,45 @@ def _max_dt(scenario: Scenario, drift: object) -> dict:
     return {"max_dt": 0.5 * float(np.min(np.diff(times)))}
 
 
+def _fastest_drift(drift: object) -> float:
+    """Return the fastest drift speed (m/s) a drift argument reaches at any time, anywhere."""
+    if isinstance(drift, forcing.StationDrift | forcing.GriddedDrift):
+        return float(np.max(np.hypot(drift.ux, drift.uy), initial=0.0))
+    ux, uy = drift
+    return float(np.max(np.hypot(ux, uy), initial=0.0))
+
+
+def _check_steps(
+    scenario: Scenario, simulation: solver.Simulation, growth: object, drift: object
+) -> None:
+    """Refuse a run whose CFL-limited steps (at the fastest forcing) exceed MAX_RUN_STEPS."""
+    h = min(simulation.domain.spacing)
+    limits = {"solver.max_dt": simulation.max_dt}
+    speed = _fastest_drift(drift)
+    if speed > 0:
+        limits["the fastest drift"] = simulation.cfl * h / speed
+    gmax = float(np.max(np.abs(growth), initial=0.0))
+    if gmax > 0:
+        limits["the fastest growth"] = 0.5 * h / gmax  # the solver's half a cell a step
+    why, dt = min(limits.items(), key=lambda item: item[1])
+    if not np.isfinite(dt):
+        why, dt = "nothing moving", 3600.0  # the solver's step when nothing moves
+    steps = scenario.duration / dt
+    if steps <= MAX_RUN_STEPS:
+        return
+    if why == "solver.max_dt":
+        given = scenario.solver.max_dt is not None
+        key = f"solver.max_dt = {dt:.3g} s" if given else "the forcing's sample times"
+        fix = "give a longer max_dt" if given else "set a longer solver.max_dt"
+    else:
+        key = f"duration = {units.format_duration(scenario.duration)}"
+        fix = "shorten the duration or use a coarser grid"
+    raise ScenarioError(
+        f"{scenario.source}: {key} asks for about {steps:.3g} steps of {dt:.3g} s (the step "
+        f"{why} allows on this {h:.3g} m grid); a run takes at most {MAX_RUN_STEPS:,}: {fix}"
+    )
+
+
 def build_case(scenario: Scenario) -> Case:
     """Build the ready-to-run case of a scenario (simulation at t = 0).
 
@@ -478,13 +565,20 @@ def build_case(scenario: Scenario) -> Case:
     domain, projection, lake_name = lake_grid(scenario)
     start = start_time(scenario)
     phi0, bloom = initial_start(scenario, domain, projection)
-    drift = make_drift(scenario, domain, projection, start)
+    notes = [] if bloom is None else [_cleaning_note(bloom)]
+    drift = make_drift(scenario, domain, projection, start, notes)
     settings = {**scenario.solver.kwargs(), **_max_dt(scenario, drift)}
-    growth = make_growth(scenario, domain, projection)
+    growth = make_growth(scenario, domain, projection, notes)
     try:
         simulation = solver.Simulation(domain, phi0, growth=growth, drift=drift, **settings)
     except solver.SolverError as error:  # a [solver] setting the solver refuses
         raise ScenarioError(f"{scenario.source}: {error}") from None
+    _check_steps(scenario, simulation, growth, drift)
+    if not scenario.terrain.show and scenario.terrain.dem is not None:
+        notes.append(
+            f"terrain.show = false: the DEM {scenario.terrain.dem} is not read or drawn (flat "
+            "land); drop show = false to draw it"
+        )
     return Case(
         name=scenario.name or lake_name,
         simulation=simulation,
@@ -504,5 +598,8 @@ def build_case(scenario: Scenario) -> Case:
             "removed_km2": bloom.removed_m2 / 1e6,
             "added_km2": bloom.added_m2 / 1e6,
         },
-        notes=() if bloom is None else (_cleaning_note(bloom),),
+        notes=tuple(notes),
+        points=scenario.points,
+        shore_segment=scenario.output.shore_segment,
+        isochrone_every=scenario.output.isochrone_every,
     )

@@ -9,11 +9,17 @@ write quantities the way people do; :func:`parse` turns them into floats in SI u
 5400.0
 
 A bare number (a TOML integer or float, or a string such as ``"12"``) is taken to be in SI
-units already (metres, seconds, metres per second).
+units already (metres, seconds, metres per second), unless its table gives a unit key for it
+(``[growth] unit``, ``[drift] speed_unit``).
+
+The physical limits below bound every speed read from a scenario or a forcing file: beyond
+them a value is a fill value (-9999, 9999, 1e30) or a unit mistake, and would make the CFL
+step microseconds.
 """
 
 from __future__ import annotations
 
+import math
 import re
 from typing import Literal
 
@@ -21,15 +27,28 @@ from app.errors import ScenarioError
 
 __all__ = [
     "LENGTHS",
+    "MAX_DRIFT_SPEED",
+    "MAX_GROWTH_SPEED",
+    "MAX_WIND_SPEED",
     "SPEEDS",
     "TIMES",
     "Dimension",
     "format_duration",
     "format_length",
+    "is_bare_number",
     "parse",
+    "unit_factor",
 ]
 
 Dimension = Literal["length", "time", "speed"]
+
+#: Fastest surface drift or current, m/s: the fastest tidal races run about 8 m/s, lake
+#: currents well under 1 m/s.
+MAX_DRIFT_SPEED = 10.0
+#: Fastest wind, m/s: about the strongest sustained tropical-cyclone winds.
+MAX_WIND_SPEED = 75.0
+#: Fastest growth (or die-off) of a patch edge, m/s (3.6 km/h; blooms spread km per day).
+MAX_GROWTH_SPEED = 1.0
 
 #: Length units, in metres.
 LENGTHS: dict[str, float] = {
@@ -109,6 +128,46 @@ def _factor(unit: str, dimension: Dimension) -> float | None:
     return None
 
 
+def is_bare_number(value: object) -> bool:
+    """Return whether ``value`` is a number without a unit (``12``, ``2.5``, ``"12"``)."""
+    if isinstance(value, bool):
+        return False
+    if isinstance(value, int | float):
+        return True
+    match = _QUANTITY.match(value) if isinstance(value, str) else None
+    return match is not None and match.group(2) is None
+
+
+def unit_factor(unit: object, dimension: Dimension, *, name: str = "unit") -> float:
+    """Return the SI factor of a unit written alone ("m/h", "km", "days").
+
+    Parameters
+    ----------
+    unit : str
+        The unit.
+    dimension : {"length", "time", "speed"}
+        What it measures.
+    name : str, optional
+        The key it was given as (for example ``"growth.unit"``), for messages.
+
+    Returns
+    -------
+    float
+        Metres, seconds or metres per second in one ``unit``.
+
+    Raises
+    ------
+    ScenarioError
+        When it is not a unit of ``dimension``.
+    """
+    factor = _factor(unit, dimension) if isinstance(unit, str) else None
+    if factor is None:
+        raise ScenarioError(
+            f"{name} = {unit!r} is not a {dimension} unit (accepted units: {_SHORT[dimension]})"
+        )
+    return factor
+
+
 def parse(value: str | float | int, dimension: Dimension, *, name: str = "value") -> float:
     """Convert a readable quantity to SI units.
 
@@ -138,7 +197,7 @@ def parse(value: str | float | int, dimension: Dimension, *, name: str = "value"
     if isinstance(value, bool):
         raise ScenarioError(f"{name} = {value!r} is not a {dimension}; use {_SHORT[dimension]}")
     if isinstance(value, int | float):
-        return float(value)
+        return _finite(float(value), value, name)
     if not isinstance(value, str):
         raise ScenarioError(
             f"{name} = {value!r} is not a {dimension}; write a number and a unit "
@@ -150,7 +209,7 @@ def parse(value: str | float | int, dimension: Dimension, *, name: str = "value"
             f"{name} = {value!r} is not a {dimension}; write a number and a unit, "
             f"such as {_example(dimension)} (accepted units: {_SHORT[dimension]})"
         )
-    number, unit = float(match.group(1)), match.group(2)
+    number, unit = _finite(float(match.group(1)), value, name), match.group(2)
     if unit is None:
         return number
     factor = _factor(unit, dimension)
@@ -159,7 +218,13 @@ def parse(value: str | float | int, dimension: Dimension, *, name: str = "value"
             f"{name} = {value!r}: unknown {dimension} unit {unit.strip()!r} "
             f"(accepted units: {_SHORT[dimension]})"
         )
-    return number * factor
+    return _finite(number * factor, value, name)
+
+
+def _finite(number: float, value: object, name: str) -> float:
+    if not math.isfinite(number):
+        raise ScenarioError(f"{name} = {value!r} is not a number here; give a finite number")
+    return number
 
 
 def _example(dimension: Dimension) -> str:

@@ -8,7 +8,7 @@ import numpy as np
 from scipy import ndimage
 
 from . import _band
-from ._checks import as_float_array, check_spacing, float_dtype
+from ._checks import as_float_array, check_number, check_spacing, float_dtype
 from ._domain import Domain
 from ._errors import SolverError
 from ._reinit import reinit_tiles
@@ -41,9 +41,7 @@ def signed_distance(inside: np.ndarray, spacing: float | Sequence[float]) -> np.
     """
     arr = np.asarray(inside)
     if arr.ndim != 2 or arr.dtype != np.bool_:
-        raise SolverError(
-            f"inside must be a 2D bool array, got ndim={arr.ndim} dtype={arr.dtype}"
-        )
+        raise SolverError(f"inside must be a 2D bool array, got ndim={arr.ndim} dtype={arr.dtype}")
     dx, dy = check_spacing(spacing)
     sampling = (dy, dx)
     if arr.all():
@@ -86,14 +84,20 @@ def seeds_to_phi(
     Raises
     ------
     SolverError
-        When there are no seeds, a seed is not (x, y, radius), a radius is not > 0, or a
-        centre is outside the grid or on land.
+        When ``domain`` is not a Domain, there are no seeds, a seed is not (x, y, radius), a
+        radius is not > 0, or a centre is outside the grid or on land.
     """
-    arr = np.asarray(list(seeds), dtype=float)
+    if not isinstance(domain, Domain):
+        raise SolverError(f"domain must be a solver.Domain, got {type(domain).__name__}")
+    try:
+        arr = np.asarray(list(seeds), dtype=float)
+    except (TypeError, ValueError):
+        raise SolverError(
+            f"seeds must be a non-empty list of (x, y, radius) in metres, got {seeds!r}"
+        ) from None
     if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] == 0:
         raise SolverError(
-            f"seeds must be a non-empty list of (x, y, radius) in metres, got shape "
-            f"{arr.shape}"
+            f"seeds must be a non-empty list of (x, y, radius) in metres, got shape {arr.shape}"
         )
     if not np.isfinite(arr).all():
         raise SolverError(f"seeds must be finite, got {arr.tolist()}")
@@ -109,7 +113,10 @@ def seeds_to_phi(
             )
         if domain.solid[point]:
             raise SolverError(f"seed ({sx}, {sy}) is on land: move it onto the water")
-    dt = np.dtype(dtype)
+    try:
+        dt = np.dtype(dtype)
+    except TypeError:
+        raise SolverError(f"dtype must be float32 or float64, got {dtype!r}") from None
     if dt not in (np.dtype(np.float32), np.dtype(np.float64)):
         raise SolverError(f"dtype must be float32 or float64, got {dt}")
     phi = np.full(domain.shape, np.inf)
@@ -151,10 +158,11 @@ def reinitialize(
     arr = np.asarray(phi)
     if arr.ndim != 2:
         raise SolverError(f"phi must be a 2D array (ny, nx), got ndim={arr.ndim}")
+    if arr.dtype.kind not in "biuf":
+        raise SolverError(f"phi must be a real array, got dtype {arr.dtype}")
     if np.isnan(arr).any() if arr.dtype.kind == "f" else False:
         raise SolverError("phi must not hold NaN")
-    if not (np.isfinite(width) and width > 0):
-        raise SolverError(f"width must be > 0 cells, got {width}")
+    width = check_number(width, "width", 0.0, what="number of cells")
     dt = float_dtype(arr)
     w = float(width) * min(dx, dy)
     out = np.clip(arr.astype(dt), -w, w)

@@ -117,8 +117,15 @@ class Domain:
         return self._water_distance
 
     def water_area(self) -> float:
-        """Return the area of the water points in m^2 (each point stands for dx * dy)."""
-        return float(np.count_nonzero(~self.solid)) * self.spacing[0] * self.spacing[1]
+        """Return the water area in m^2, measured as :meth:`Simulation.covered_area` is.
+
+        It is the covered area of a patch over all the water (phi = ``water_distance``,
+        the most the solver lets phi <= 0 cover), so a covered area is never more than it.
+        """
+        from ._reinit import covered_area
+
+        dx, dy = self.spacing
+        return float(covered_area(np.ascontiguousarray(self.water_distance), dx, dy))
 
     def index_of(self, x: float, y: float) -> tuple[float, float]:
         """Return the fractional grid indices of a point.

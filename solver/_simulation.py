@@ -11,7 +11,15 @@ from scipy import ndimage
 
 from . import _band, _kernels
 from ._bspline import prefilter
-from ._checks import check_field, float_dtype
+from ._checks import (
+    check_callable,
+    check_drift_callable,
+    check_field,
+    check_level_set,
+    check_number,
+    check_steps,
+    float_dtype,
+)
 from ._congestion import Congestion
 from ._domain import Domain
 from ._errors import SolverError
@@ -150,12 +158,11 @@ class Simulation:
             raise SolverError(
                 f"phi0 must have the domain's shape {shape} (ny, nx), got shape {arr.shape}"
             )
+        check_level_set(arr, domain.solid)
         if arr.dtype.kind not in "biuf" or np.isnan(arr).any():
             raise SolverError("phi0 must be a real array without NaN")
         self.dtype = float_dtype(arr)
-        if not (isinstance(cfl, int | float) and np.isfinite(cfl) and 0.0 < cfl <= 10.0):
-            raise SolverError(f"cfl must be in (0, 10], got {cfl!r}")
-        self.cfl = float(cfl)
+        self.cfl = check_number(cfl, "cfl", 0.0, 10.0)
         if isinstance(reinit_every, bool) or not isinstance(reinit_every, int | np.integer):
             raise SolverError(f"reinit_every must be an int >= 0, got {reinit_every!r}")
         if reinit_every < 0:
@@ -169,14 +176,15 @@ class Simulation:
         self.walls = walls
         if max_dt is None:
             max_dt = np.inf
-        elif not (isinstance(max_dt, int | float) and np.isfinite(max_dt) and max_dt > 0):
-            raise SolverError(f"max_dt must be a number of seconds > 0, got {max_dt!r}")
+        else:
+            max_dt = check_number(max_dt, "max_dt", 0.0, what="number of seconds")
         self.max_dt = float(max_dt)
         self._growth, self._g_uniform = check_field(growth, "growth", shape, self.dtype)
         self._grows = bool(np.any(self._growth != 0.0))
         self._drift_fn: Callable[[float], tuple] | None = None
         self._drift_memo: dict[float, _DriftField] = {}
         if callable(drift):
+            check_drift_callable(drift)
             self._drift_fn = drift
             self._drift = None
         else:
@@ -359,8 +367,8 @@ class Simulation:
         """
         if dt is None:
             dt = self.stable_dt()
-        elif not (np.isfinite(dt) and dt > 0):
-            raise SolverError(f"dt must be a finite number of seconds > 0, got {dt!r}")
+        else:
+            dt = check_number(dt, "dt", 0.0, what="number of seconds")
         dt = float(dt)
         self._step(dt)
         return dt
@@ -522,16 +530,22 @@ class Simulation:
         -------
         int
             The number of steps taken.
+
+        Raises
+        ------
+        SolverError
+            For a bad ``duration`` or ``on_step`` (before any step), or when the CFL step
+            would need more than ``solver._checks.MAX_STEPS`` (1,000,000) steps to finish.
         """
-        if not (isinstance(duration, int | float | np.floating | np.integer)
-                and np.isfinite(duration) and duration >= 0):
-            raise SolverError(f"duration must be a finite number of seconds >= 0, got "
-                              f"{duration!r}")
+        duration = check_number(duration, "duration", 0.0, lo_open=False,
+                                what="number of seconds")
+        check_callable(on_step, "on_step")
         end = self.time + float(duration)
         n = 0
         while end - self.time > 1e-9 * max(1.0, abs(end)):
             left = end - self.time
             dt = self.stable_dt(left)
+            check_steps(left, dt, self.time)
             dt = left / np.ceil(left / dt * (1.0 - 1e-9))
             self._step(dt)
             n += 1

@@ -58,7 +58,7 @@ def test_station_naive_times_take_the_start_zone(tmp_path):
         ("time,speed,direction\n2021-05-30T08:00,x,y\n", r"no row has a usable speed"),
         (
             "time,speed,direction\n2021-05-30T09:00,1,2\n2021-05-30T08:00,1,2\n",
-            r"times must increase",
+            r"line 3: time 2021-05-30T08:00:00 comes before line 2's .*sort the rows by time",
         ),
         ("time,speed (furlongs/h),direction\n2021-05-30T08:00,1,2\n", r"unknown speed unit"),
     ],

@@ -205,3 +205,108 @@ def test_solver_walls_picks_the_wall_model():
     assert load('[solver]\nwalls = "paper"\n').solver.kwargs() == {"walls": "paper"}
     with pytest.raises(ScenarioError, match=r'solver\.walls = .sticky.; use "congestion"'):
         load('[solver]\nwalls = "sticky"\n')
+
+
+@pytest.mark.parametrize(
+    ("extra", "section", "key", "expected"),
+    [
+        ('[growth]\nspeed = 2\nunit = "m/h"\n', "growth", "speed", 2 / 3600),
+        ('[growth]\nspeed = "2"\nunit = "km/day"\n', "growth", "speed", 2000 / 86400),
+        ('[drift]\nspeed = 2\ntowards = 90\nspeed_unit = "km/h"\n', "drift", "speed", 2 / 3.6),
+        (
+            '[drift]\nwind_speed = 10\nwind_from = 0\nspeed_unit = "knots"\n',
+            "drift",
+            "wind_speed",
+            10 * 1852 / 3600,
+        ),
+    ],
+)
+def test_a_unit_key_applies_to_the_bare_numbers_beside_it(extra, section, key, expected):
+    s = scenario(extra)
+    assert getattr(getattr(s, section), key) == pytest.approx(expected)
+
+
+@pytest.mark.parametrize(
+    ("extra", "match"),
+    [
+        (
+            '[growth]\nspeed = "2 m/h"\nunit = "m/h"\n',
+            r"growth.unit = 'm/h' applies to nothing here \(it is the unit of speed written as a "
+            r"bare number, and of the raster file's values\); drop it",
+        ),
+        (
+            '[drift]\nwind_speed = "3 m/s"\nwind_from = 0\nspeed_unit = "knots"\n',
+            r"drift.speed_unit = 'knots' applies to nothing here .*station or field",
+        ),
+        (
+            '[growth]\nspeed = 2\nunit = "furlongs/h"\n',
+            r"growth.unit = 'furlongs/h' is not a speed",
+        ),
+        ('[growth]\nspeed = 5000\nunit = "m/h"\n', r"growth.speed = 1.38889 m/s is out of range"),
+        ('[drift]\nspeed = "1e6 m/s"\ntowards = 0\n', r"drift.speed = 1e\+06 m/s is out of range"),
+        (
+            "[drift]\nwind_speed = 80\nwind_from = 0\n",
+            r"drift.wind_speed = 80 m/s is out of range",
+        ),
+    ],
+)
+def test_unit_keys_and_physical_limits(extra, match):
+    with pytest.raises(ScenarioError, match=match):
+        scenario(extra)
+
+
+def test_a_utf8_bom_is_accepted(tmp_path):
+    path = tmp_path / "bom.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + MINIMAL.encode())
+    assert load_scenario(path).duration == 12 * 3600
+
+
+def test_a_latin1_file_says_save_it_as_utf8(tmp_path):
+    path = tmp_path / "latin1.toml"
+    path.write_bytes(('name = "Lac Léman"\n' + MINIMAL).encode("latin-1"))
+    with pytest.raises(
+        ScenarioError,
+        match=r"latin1.toml, line 1: the file is not UTF-8 "
+        r"\(byte 0xe9\); save it as UTF-8",
+    ):
+        load_scenario(path)
+
+
+@pytest.mark.parametrize(
+    ("extra", "match"),
+    [
+        (
+            "[seed_map]\nfile = 'm.png'\nthreshold = nan\n",
+            r"seed_map.threshold = nan is not a "
+            r"number here",
+        ),
+        (
+            "[lake]\nimage = 'l.png'\nwidth = '5 km'\ncenter = [nan, 31.0]\n",
+            r"lake.center = nan is not a number here",
+        ),
+        ("[lake]\nlake_at = [nan, 31.0]\n", r"lake.lake_at = nan is not a number here"),
+        ("[output]\ntimes = [nan]\n", r"output.times = nan is not a number here"),
+    ],
+)
+def test_nan_is_reported_as_nan(extra, match):
+    base = (
+        MINIMAL.replace("[lake]\nlake_at = [120.2, 31.2]\n", "") if "[lake]" in extra else MINIMAL
+    )
+    with pytest.raises(ScenarioError, match=match):
+        scenario(extra, base=base)
+
+
+def test_nan_duration_is_reported_as_nan():
+    with pytest.raises(ScenarioError, match=r"duration = nan is not a number here"):
+        scenario(base=MINIMAL.replace('"12 h"', "nan"))
+
+
+def test_output_every_is_bounded_before_any_allocation():
+    with pytest.raises(
+        ScenarioError,
+        match=r"output.every = 1e-06 s over 12 h asks for 4.32e\+10 "
+        r"output times; a run records at most 5000",
+    ):
+        scenario('[output]\nevery = "1e-6 s"\n')
+    with pytest.raises(ScenarioError, match=r"at most 5000"):
+        OutputSpec(every=1e-6).times_for(86400.0)

@@ -67,3 +67,19 @@ def test_parse_unknown_dimension_is_a_programming_error():
 )
 def test_format_duration(seconds, text):
     assert format_duration(seconds) == text
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), "1e999 m", "nan"])
+def test_non_finite_quantities_are_not_numbers(value):
+    with pytest.raises(ScenarioError, match=r"^x = .* is not (a number here|a length)"):
+        parse(value, "length", name="x")
+
+
+def test_unit_factor_and_bare_numbers():
+    from app.units import is_bare_number, unit_factor
+
+    assert unit_factor("m/h", "speed") == pytest.approx(1 / 3600)
+    with pytest.raises(ScenarioError, match=r"^growth.unit = 'm' is not a speed unit"):
+        unit_factor("m", "speed", name="growth.unit")
+    assert is_bare_number(2) and is_bare_number("2.5") and is_bare_number(" 1e3 ")
+    assert not is_bare_number("2 m/h") and not is_bare_number(True) and not is_bare_number(None)

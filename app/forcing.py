@@ -480,7 +480,9 @@ def sample_lonlat_grid(
 ) -> np.ndarray:
     """Interpolate one array of a lon/lat grid (bilinearly) at given points.
 
-    Points outside the grid take the nearest edge value; NaN (no data) becomes ``fill``.
+    Points outside the grid take the nearest edge value. Only the corners with data count
+    (their bilinear weights renormalised); where none of a point's corners has data (NaN),
+    the value is ``fill``.
 
     Parameters
     ----------
@@ -508,13 +510,20 @@ def sample_lonlat_grid(
         axis=-1,
     )
     layers = values if values.ndim == 3 else values[None]
-    out = np.stack(
-        [
-            RegularGridInterpolator((grid.lat, grid.lon), layer, bounds_error=False)(pts)
-            for layer in layers
-        ]
-    ).reshape(len(layers), *np.shape(lon))
-    out = np.where(np.isfinite(out), out, fill)
+
+    def interpolate(layer: np.ndarray) -> np.ndarray:
+        return RegularGridInterpolator((grid.lat, grid.lon), layer, bounds_error=False)(pts)
+
+    # Bilinear over the corners that have data (their weights renormalised), so that one
+    # missing cell takes nothing from the points around it that have data nearby.
+    out = []
+    for layer in layers:
+        valid = np.isfinite(layer)
+        weight = interpolate(valid.astype(float))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out.append(np.where(weight > 1e-9,
+                                interpolate(np.where(valid, layer, 0.0)) / weight, fill))
+    out = np.stack(out).reshape(len(layers), *np.shape(lon))
     return out if values.ndim == 3 else out[0]
 
 

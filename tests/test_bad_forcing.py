@@ -209,13 +209,19 @@ ASC = "ncols 2\nnrows 2\nxllcenter 119.5\nyllcenter 30.5\ncellsize 1.5\n"
 
 
 def test_growth_raster_nodata_is_missing_and_noted(tmp_path):
+    # 0.5 degree cells over Taihu (119.9-120.6 E, 30.9-31.55 N)
     (tmp_path / "g.asc").write_text(
         "ncols 4\nnrows 4\nxllcenter 119.5\nyllcenter 30.5\ncellsize 0.5\nNODATA_value -9999\n"
-        "36 36 36 36\n36 36 -9999 36\n36 36 36 36\n36 36 36 36\n"
+        "36 36 36 36\n36 -9999 -9999 36\n36 -9999 -9999 36\n36 36 36 36\n"
     )
     case = build_case(scenario('[growth]\nraster = "g.asc"\nunit = "m/h"\n', tmp_path))
     growth = case.simulation._growth
+    # the cell 120-120.5 E, 31-31.5 N has no data at any corner: growth 0 there; around
+    # it, the corners with data give their value (renormalised), not a blank
+    water = ~case.domain.solid
     assert np.nanmax(growth) == pytest.approx(0.01)
+    assert 0 < np.count_nonzero(growth[water] == 0) < np.count_nonzero(water)
+    assert np.all((growth[water] == 0) | np.isclose(growth[water], 0.01))
     assert any(
         "g.asc: value has no data over" in n and "growth 0 is assumed" in n for n in case.notes
     )

@@ -8,7 +8,9 @@ depends on the clock.
 
 from __future__ import annotations
 
+import errno
 import os
+import shutil
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -16,13 +18,13 @@ import imageio.v3 as iio
 import imageio_ffmpeg
 import numpy as np
 
-from app._atomic import atomic_path, partial_path
+from app._atomic import atomic_path, partial_path, remove_quietly
 from app.errors import AppError
 
 if TYPE_CHECKING:
     from app.scene import Scene
 
-__all__ = ["MOVIE_SUFFIXES", "FrameWriter"]
+__all__ = ["MOVIE_SUFFIXES", "FrameWriter", "check_movie_name"]
 
 MOVIE_SUFFIXES = (".mp4", ".gif")
 
@@ -59,11 +61,14 @@ class _Movie:
                     quality=7,  # H.264 CRF 15: the thin front line stays sharp
                     pix_fmt_out="yuv420p",
                     macro_block_size=1,
-                    ffmpeg_log_level="error",
+                    ffmpeg_log_level="quiet",  # its failure is reported here, in one line
                     output_params=["-threads", "1", "-map_metadata", "-1"],
                 )
                 self._writer.send(None)
-            self._writer.send(np.ascontiguousarray(frame))
+            try:
+                self._writer.send(np.ascontiguousarray(frame))
+            except OSError:  # ffmpeg stopped: its pipe broke
+                raise self._failure() from None
         else:
             if self._writer is None:
                 self._writer = iio.imopen(self.tmp, "w", plugin="pillow", extension=".gif")
@@ -76,13 +81,22 @@ class _Movie:
         if writer is not None:
             writer.close()
 
+    def _failure(self) -> OSError:
+        """Return the error of a movie that ffmpeg could not write (a full disk, most likely)."""
+        full = shutil.disk_usage(self.tmp.parent).free < 2**20
+        number = errno.ENOSPC if full else errno.EIO
+        reason = os.strerror(number) if full else "ffmpeg could not write the movie"
+        return OSError(number, reason, str(self.target))
+
     def close(self) -> None:
         try:
             self._close_writer()
             if self.frames:
+                if not (self.tmp.is_file() and self.tmp.stat().st_size > 0):
+                    raise self._failure()
                 os.replace(self.tmp, self.target)
         finally:
-            self.tmp.unlink(missing_ok=True)
+            remove_quietly(self.tmp)
 
     def abort(self) -> None:
         try:
@@ -90,7 +104,24 @@ class _Movie:
         except Exception:  # noqa: BLE001 - the movie is discarded anyway
             pass
         finally:
-            self.tmp.unlink(missing_ok=True)
+            remove_quietly(self.tmp)
+
+
+def check_movie_name(movie: str | Path) -> Path:
+    """Return ``movie`` as a path after checking that its suffix names a movie format.
+
+    Raises
+    ------
+    AppError
+        Naming ``movie``, when its suffix is not ``.mp4`` or ``.gif``.
+    """
+    path = Path(movie)
+    if path.suffix.lower() not in MOVIE_SUFFIXES:
+        raise AppError(
+            f"movie {str(path)!r}: unknown format {path.suffix or '(no suffix)'!r}; "
+            "use a .mp4 or .gif file name"
+        )
+    return path
 
 
 class FrameWriter:
@@ -127,12 +158,7 @@ class FrameWriter:
             raise ValueError(f"fps must be > 0, not {fps!r}")
         self.scene = scene
         self.frames_dir = Path(frames_dir)
-        self.movie_path = None if movie is None else Path(movie)
-        if self.movie_path is not None and self.movie_path.suffix.lower() not in MOVIE_SUFFIXES:
-            raise AppError(
-                f"movie {str(self.movie_path)!r}: unknown format "
-                f"{self.movie_path.suffix or '(no suffix)'!r}; use a .mp4 or .gif file name"
-            )
+        self.movie_path = None if movie is None else check_movie_name(movie)
         for folder in (self.frames_dir,) + (
             () if self.movie_path is None else (self.movie_path.parent,)
         ):
@@ -162,6 +188,11 @@ class FrameWriter:
         -------
         numpy.ndarray
             The frame, uint8 (height, width, 3).
+
+        Raises
+        ------
+        OSError
+            Naming the frame (or the movie), when it cannot be written.
         """
         self.scene.update()
         frame = self.scene.screenshot()
@@ -169,11 +200,8 @@ class FrameWriter:
         try:
             with atomic_path(target) as tmp:
                 iio.imwrite(tmp, frame, extension=".png")
-        except OSError as err:
-            raise AppError(
-                f"cannot write frame {str(target)!r}: {err.strerror or err}; "
-                "choose a folder you can write to"
-            ) from err
+        except OSError as err:  # named by its final name, not the temporary one
+            raise OSError(err.errno, err.strerror or str(err), str(target)) from None
         self.paths.append(target)
         if self._movie is not None:
             self._movie.append(frame)

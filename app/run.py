@@ -2,7 +2,8 @@
 
 Everything is written into a hidden staging folder inside the output folder and moved into
 place only when the whole run has succeeded, so a run that fails midway leaves nothing
-half-written (and no mixture of old and new files).
+half-written (and no mixture of old and new files). A run replaces only the files that
+bloomfront wrote there (listed in the folder's hidden manifest, see :mod:`app._atomic`).
 
 Outputs, in the output folder:
 
@@ -13,7 +14,10 @@ Outputs, in the output folder:
   phi <= 0 as a (Multi)Polygon in lon/lat with its holes;
 - ``phi/phi_0000.vti``, ... and ``phi.pvd``: phi (and solid) at each output time, a series
   that ParaView opens; ``phi_final.vti``: phi at the end;
-- the movie, when asked for.
+- the movie, when asked for;
+- ``arrival.tif``, ``isochrones.geojson``, ``shore.csv``, ``shore.geojson``, ``points.csv``
+  (with watch points) and ``run.json``: see :mod:`app.outputs.results`;
+- ``bloomfront.log``: what the libraries said (warnings, VTK's messages), when anything.
 """
 
 from __future__ import annotations
@@ -29,13 +33,24 @@ import pyvista as pv
 from tqdm import tqdm
 
 from app import export
-from app._atomic import Staging
+from app._atomic import Staging, write_text
 from app.case import Case
+from app.outputs.results import Results
 
 __all__ = ["RunResult", "run_case", "snapshot"]
 
 #: Seconds before the progress bar shows, so that a quick run prints nothing.
 PROGRESS_DELAY_S = 0.5
+#: The libraries' messages of a run (warnings, VTK's output), in the output folder.
+LOG = "bloomfront.log"
+
+
+def _planned(count: int, frames: bool) -> list[str]:
+    """Return the files a run of ``count`` output times writes, checked before it starts."""
+    names = [f"phi/phi_{k:04d}.vti" for k in range(count)]
+    if frames:
+        names += [f"frames/frame_{k:04d}.png" for k in range(count)]
+    return names + ["area.csv", "fronts.geojson", "phi.pvd", "phi_final.vti", LOG]
 
 
 @dataclass
@@ -54,6 +69,9 @@ class RunResult:
         Files and folders written (final paths).
     movie : pathlib.Path or None
         The movie, when one was written.
+    reached : list of (str, float)
+        Each watch point's name and the seconds at which the bloom first reached it
+        (``inf`` when it never did).
     """
 
     out_dir: Path
@@ -61,6 +79,7 @@ class RunResult:
     areas: np.ndarray
     files: list[Path] = field(default_factory=list)
     movie: Path | None = None
+    reached: list[tuple[str, float]] = field(default_factory=list)
 
 
 def snapshot(case: Case) -> pv.ImageData:
@@ -115,6 +134,8 @@ def run_case(
     quiet: bool = False,
     frames: bool = True,
     on_output: Callable[[int, float], object] | None = None,
+    overwrite: bool = False,
+    log: Callable[[], str] | None = None,
 ) -> RunResult:
     """Advance ``case`` to each of its output times and write the results into ``out_dir``.
 
@@ -123,7 +144,8 @@ def run_case(
     case : Case
         A case at time 0 (as from :func:`app.setup.build_case`).
     out_dir : str or pathlib.Path
-        Output folder; created when missing. Files of an earlier run are replaced.
+        Output folder; created when missing. The files an earlier run wrote there are
+        replaced (or removed, when this run does not write them again); no other file is.
     movie : str or pathlib.Path, optional
         Movie file (.mp4 or .gif) to write as well.
     fps : float, optional
@@ -134,6 +156,12 @@ def run_case(
         Render PNG frames (and the movie); False writes only the results.
     on_output : callable, optional
         Called as ``on_output(index, time_s)`` after each output time is recorded.
+    overwrite : bool, optional
+        Replace files in the paths the run writes even when bloomfront did not write them
+        (by default such files are refused before the run starts).
+    log : callable, optional
+        Returns the text of ``bloomfront.log`` (messages of the libraries), asked for when
+        the run has finished; nothing is written when it is empty.
 
     Returns
     -------
@@ -143,27 +171,40 @@ def run_case(
     Raises
     ------
     OSError
-        When the output folder cannot be created or written.
+        When the output folder cannot be created or written; the file named is the final
+        one, never the hidden staging folder.
+    AppError
+        When the output folder holds files bloomfront did not write in the paths the run
+        writes, and ``overwrite`` is not given.
     """
     out_dir = Path(out_dir)
     created = not out_dir.exists()
-    staging = Staging(out_dir)
+    results = Results(case)  # places the watch points: refused before anything is written
+    staging = Staging(out_dir, overwrite=overwrite)
     sim = case.simulation
     times = np.asarray(case.output_times, dtype=float)
     areas: list[float] = []
     features: list[dict] = []
     series: list[tuple[float, str]] = []
-    bar, on_step = _progress(float(times[-1] - sim.time), quiet)
+    bar, show = _progress(float(times[-1] - sim.time), quiet)
+
+    def on_step(s) -> None:
+        results.update(s)
+        show(s)
+
     with contextlib.ExitStack() as stack:
         stack.callback(bar.close)
         try:
+            staging.claim(_planned(len(times), frames) + results.names())
             writer = None
             if frames:
-                from app.frames import FrameWriter
+                from app.frames import FrameWriter, check_movie_name
                 from app.scene import Scene
 
                 scene = stack.enter_context(Scene(case, off_screen=True))
-                target = None if movie is None else staging.elsewhere(movie)
+                scene.watch = results.points
+                # checked by its own name: the staged one is hidden and numbered
+                target = None if movie is None else staging.elsewhere(check_movie_name(movie))
                 writer = stack.enter_context(
                     FrameWriter(scene, staging.path("frames"), movie=target, fps=fps)
                 )
@@ -172,6 +213,7 @@ def run_case(
                     sim.advance(float(t - sim.time), on_step=on_step)
                 area = sim.covered_area()
                 areas.append(area)
+                results.record(float(t))
                 polygons = export.covered_polygons(
                     sim.phi, case.domain.solid, case.domain.spacing, case.domain.origin
                 )
@@ -200,12 +242,22 @@ def run_case(
             export.write_geojson(staging.path("fronts.geojson"), features, name=case.name)
             export.write_pvd(staging.path("phi.pvd"), series)
             export.write_image(staging.path("phi_final.vti"), snapshot(case))
+            results.write(staging.path, times, [name for _, name in series])
+            if log is not None and (text := log()):
+                write_text(staging.path(LOG), text)
             files = staging.commit()
-        except BaseException:
+        except BaseException as error:
             staging.abort()
             if created:
                 with contextlib.suppress(OSError):
                     out_dir.rmdir()
+            if isinstance(error, OSError) and error.filename is not None:
+                final = str(staging.final(error.filename))
+                raise OSError(error.errno, error.strerror, final) from None
             raise
     movie_path = None if movie is None else Path(movie)
-    return RunResult(out_dir, times, np.array(areas), files, movie_path)
+    reached = [] if results.points is None else [
+        (p.name, float(t)) for p, t in zip(results.points.specs, results.points.tracker.first,
+                                           strict=True)
+    ]
+    return RunResult(out_dir, times, np.array(areas), files, movie_path, reached)

@@ -50,8 +50,9 @@ def test_results_without_frames(case, tmp_path):
     np.testing.assert_array_equal(result.times, 3600.0 * np.arange(5))
     assert np.all(np.diff(result.areas) > 0)
     assert case.simulation.time == 4 * 3600
-    names = sorted(p.name for p in (tmp_path / "out").iterdir())
-    assert names == ["area.csv", "fronts.geojson", "phi", "phi.pvd", "phi_final.vti"]
+    names = sorted(p.name for p in (tmp_path / "out").iterdir() if p.name[0] != ".")
+    assert names == ["area.csv", "arrival.tif", "fronts.geojson", "isochrones.geojson", "phi",
+                     "phi.pvd", "phi_final.vti", "run.json", "shore.csv", "shore.geojson"]
     assert sorted(result.files) == [tmp_path / "out" / name for name in names]
     doc = json.loads((tmp_path / "out" / "fronts.geojson").read_text())
     km2 = [f["properties"]["area_km2"] for f in doc["features"]]

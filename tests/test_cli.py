@@ -80,13 +80,18 @@ def default_run(tmp_path_factory):
 def test_default_run_writes_consistent_outputs(default_run):
     rc, out = default_run
     assert rc == 0
-    assert sorted(p.name for p in out.iterdir()) == [
+    assert sorted(p.name for p in out.iterdir() if p.name != ".bloomfront-files.json") == [
         "area.csv",
+        "arrival.tif",
         "frames",
         "fronts.geojson",
+        "isochrones.geojson",
         "phi",
         "phi.pvd",
         "phi_final.vti",
+        "run.json",
+        "shore.csv",
+        "shore.geojson",
     ]
     rows = read_area(out / "area.csv")
     assert len(rows) == 3
@@ -424,7 +429,7 @@ lat = 31.5
             ["s.toml: seed 1 (lon 120.6000, lat 31.5000) is on land", "nearest water"],
         ),
         (None, ["--duration", "2 fortnights"], ["--duration", "unknown time unit 'fortnights'"]),
-        (None, ["--size", "big"], ["--size = 'big' is not a frame size"]),
+        (None, ["--size", "big"], ["--size 'big' is not a frame size"]),
         (None, ["--lake-at", "here"], ["--lake-at 'here' is not LON,LAT"]),
         (None, ["--lake-at", "0,0"], ["lake_at"]),
         (None, ["--lake", "missing.geojson"], ["missing.geojson"]),
@@ -432,7 +437,7 @@ lat = 31.5
         (None, ["--bogus"], ["unrecognized arguments: --bogus"]),
         (None, ["--crs", "EPSG:32651"], ["--crs goes with --image"]),
         (None, ["--movie", "bloom.avi"], ["must end in .mp4 or .gif"]),
-        (None, ["--cells", "5"], ["grid.cells = 5 is out of range"]),
+        (None, ["--cells", "5"], ["--cells 5 is out of range"]),
         (None, ["--duration", "0 h"], ["must be more than 0 s"]),
         (None, ["--lake", "a.geojson", "--lake-at", "1,2"], ["not allowed with argument"]),
     ],
@@ -491,11 +496,12 @@ def test_failure_midway_leaves_nothing(tmp_path, monkeypatch, capsys):
             "--size",
             "64x48",
             "--quiet",
+            "--overwrite",
             "--lake",
             str(square_lake(tmp_path / "sq.geojson")),
         ]
     )
-    assert_one_line_error(capsys, rc, "No space left on device")
+    assert_one_line_error(capsys, rc, "No space left on device", "free some space")
     assert sorted(p.name for p in out.iterdir()) == ["area.csv"]
     assert (out / "area.csv").read_text() == "old results\n"
 

@@ -40,13 +40,17 @@ __all__ = [
 MAX_RUN_STEPS = 1_000_000
 
 
-def lake_grid(scenario: Scenario) -> tuple[solver.Domain, gis.Projection, str]:
+def lake_grid(
+    scenario: Scenario, notes: list[str] | None = None
+) -> tuple[solver.Domain, gis.Projection, str]:
     """Return the boundary grid, the projection and a name for the scenario's lake.
 
     Parameters
     ----------
     scenario : Scenario
         Its ``lake`` and ``grid`` sections are used.
+    notes : list of str, optional
+        Where to add the outline's notes (what was repaired or left out of it).
 
     Returns
     -------
@@ -66,6 +70,8 @@ def lake_grid(scenario: Scenario) -> tuple[solver.Domain, gis.Projection, str]:
         outline = gis.read_outline(lake.file)
     else:
         outline = gis.lake_at(*lake.lake_at)
+    if notes is not None:
+        notes.extend(outline.notes)
     projection = gis.Projection.for_outline(outline)
     size = {"spacing": grid.spacing} if grid.spacing is not None else {"cells": grid.cells}
     solid, spacing, origin = gis.rasterize(outline, projection, margin=grid.margin, **size)
@@ -562,10 +568,12 @@ def build_case(scenario: Scenario) -> Case:
     ScenarioError, gis.GISError, solver.SolverError
         On bad input, with a message naming the value.
     """
-    domain, projection, lake_name = lake_grid(scenario)
+    notes: list[str] = []
+    domain, projection, lake_name = lake_grid(scenario, notes)
     start = start_time(scenario)
     phi0, bloom = initial_start(scenario, domain, projection)
-    notes = [] if bloom is None else [_cleaning_note(bloom)]
+    if bloom is not None:
+        notes.append(_cleaning_note(bloom))
     drift = make_drift(scenario, domain, projection, start, notes)
     settings = {**scenario.solver.kwargs(), **_max_dt(scenario, drift)}
     growth = make_growth(scenario, domain, projection, notes)

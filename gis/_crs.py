@@ -8,10 +8,12 @@ from pathlib import Path
 import numpy as np
 import pyproj
 
+from ._checks import shown
 from ._errors import GISError
 
 __all__ = [
     "WGS84",
+    "check_crs",
     "check_lonlat",
     "crs_from_prj",
     "from_lonlat",
@@ -68,14 +70,69 @@ def parse_crs(crs: object, where: str) -> pyproj.CRS:
         When pyproj does not know the CRS.
     """
     if isinstance(crs, pyproj.CRS):
-        return crs
-    try:
-        return pyproj.CRS.from_user_input(crs)
-    except pyproj.exceptions.CRSError as exc:
+        return check_crs(crs, where)
+    if isinstance(crs, bool) or not isinstance(crs, (int, str, dict)):
         raise GISError(
-            f"{where}: unknown coordinate reference system {crs!r} ({exc}); give an EPSG code "
-            "such as 'EPSG:32651' or a WKT string that pyproj understands"
+            f"{where}: crs={shown(crs, 80)} (type {type(crs).__name__}) is not a CRS; "
+            "give an EPSG code such as 32651 or 'EPSG:32651', a WKT or PROJ string, or a "
+            "pyproj.CRS"
+        )
+    try:
+        parsed = pyproj.CRS.from_user_input(crs)
+    except (pyproj.exceptions.CRSError, pyproj.exceptions.ProjError) as exc:
+        raise GISError(
+            f"{where}: unknown coordinate reference system {shown(crs, 80)} ({exc}); "
+            "give an EPSG code such as 'EPSG:32651' or a WKT string that pyproj understands"
         ) from None
+    return check_crs(parsed, where)
+
+
+def _first_line(exc: Exception) -> str:
+    """Return the first line of pyproj's message (it can run to several)."""
+    return str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+
+
+def check_crs(crs: pyproj.CRS, where: str) -> pyproj.CRS:
+    """Return ``crs`` when its x/y convert to lon/lat WGS84, else raise saying why not.
+
+    A local engineering CRS (``LOCAL_CS[...]``, as CAD programs write), a vertical or a
+    geocentric CRS, or one of another planet has no such conversion.
+
+    Parameters
+    ----------
+    crs : pyproj.CRS
+        The CRS.
+    where : str
+        What the CRS belongs to (a file name), for the error message.
+
+    Returns
+    -------
+    pyproj.CRS
+        ``crs`` itself.
+
+    Raises
+    ------
+    GISError
+        When ``crs`` is not a geographic or projected 2-D CRS, or pyproj has no
+        transformation from it to lon/lat WGS84.
+    """
+    if crs == WGS84:
+        return crs
+    reason = ""
+    if not (crs.is_geographic or crs.is_projected):
+        reason = f"its type is {crs.type_name}, not a map projection or lon/lat"
+    else:
+        try:
+            transformer(crs, WGS84)
+        except (pyproj.exceptions.ProjError, pyproj.exceptions.CRSError) as exc:
+            reason = _first_line(exc)
+    if reason:
+        raise GISError(
+            f"{where}: the coordinate reference system {crs.name!r} cannot be converted to "
+            f"lon/lat ({reason}); give the data's real map CRS (an EPSG code such as "
+            "'EPSG:32651'), or georeference a drawing (LOCAL_CS, CAD) in a GIS first"
+        )
+    return crs
 
 
 def crs_from_prj(prj: Path) -> pyproj.CRS:
@@ -96,23 +153,56 @@ def crs_from_prj(prj: Path) -> pyproj.CRS:
     GISError
         When the file is not a WKT that pyproj knows.
     """
-    text = prj.read_text(encoding="utf-8", errors="replace").strip()
     try:
-        return pyproj.CRS.from_wkt(text)
-    except pyproj.exceptions.CRSError:
+        text = prj.read_text(encoding="utf-8-sig", errors="replace").strip()
+    except OSError as exc:
+        raise GISError(f"{prj}: cannot read the .prj ({exc.strerror or exc})") from None
+    errors = (pyproj.exceptions.CRSError, pyproj.exceptions.ProjError)
+    for parse in (pyproj.CRS.from_wkt, pyproj.CRS.from_user_input):
         try:
-            return pyproj.CRS.from_user_input(text)
-        except pyproj.exceptions.CRSError:
-            pass
-    shown = text if len(text) <= 80 else text[:77] + "..."
+            return check_crs(parse(text), str(prj))
+        except errors:
+            continue
     raise GISError(
-        f"{prj}: unknown projection {shown!r}; replace the .prj with the WKT of the "
+        f"{prj}: unknown projection {shown(text, 80)}; replace the .prj with the WKT of the "
         "data's CRS (for example from https://epsg.io, 'ESRI WKT'), or delete it if the "
         "coordinates are lon/lat WGS84"
     )
 
 
-def to_lonlat(xy: np.ndarray, crs: pyproj.CRS | None) -> np.ndarray:
+def _transform(
+    src: pyproj.CRS,
+    dst: pyproj.CRS,
+    x: np.ndarray,
+    y: np.ndarray,
+    where: str,
+    *,
+    strict: bool,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``transformer(src, dst).transform(x, y)``, pyproj's errors as a GISError.
+
+    ``strict``: every point must convert to finite numbers; otherwise points outside the
+    CRS's area come back as inf.
+    """
+    try:
+        u, v = transformer(src, dst).transform(x, y, errcheck=strict)
+    except (pyproj.exceptions.ProjError, pyproj.exceptions.CRSError) as exc:
+        u = v = None
+        reason = _first_line(exc)
+    else:
+        u, v = np.asarray(u, dtype=np.float64), np.asarray(v, dtype=np.float64)
+        finite = np.all(np.isfinite(u)) and np.all(np.isfinite(v))
+        reason = "" if finite or not strict else "a point has no finite result"
+    if reason:
+        raise GISError(
+            f"{where or 'coordinates'}: cannot convert coordinates from {src.name!r} to "
+            f"{dst.name!r} ({reason}); some points lie outside the area that CRS covers: "
+            "check that the CRS is the data's"
+        )
+    return u, v
+
+
+def to_lonlat(xy: np.ndarray, crs: pyproj.CRS | None, where: str = "") -> np.ndarray:
     """Convert an (n, 2) array of coordinates in ``crs`` to lon/lat WGS84.
 
     Parameters
@@ -121,21 +211,28 @@ def to_lonlat(xy: np.ndarray, crs: pyproj.CRS | None) -> np.ndarray:
         Coordinates (n, 2) in ``crs``, x (easting or lon) first.
     crs : pyproj.CRS or None
         Their CRS; None means they already are lon/lat WGS84.
+    where : str
+        The file they came from, for the message.
 
     Returns
     -------
     numpy.ndarray
         (n, 2) float64 lon/lat.
+
+    Raises
+    ------
+    GISError
+        When pyproj cannot convert a point (outside the CRS's area of use).
     """
     xy = np.asarray(xy, dtype=np.float64)
     if crs is None or crs == WGS84:
         return xy
-    lon, lat = transformer(crs, WGS84).transform(xy[:, 0], xy[:, 1])
+    lon, lat = _transform(crs, WGS84, xy[:, 0], xy[:, 1], where, strict=True)
     return np.column_stack([lon, lat])
 
 
 def from_lonlat(
-    lon: np.ndarray, lat: np.ndarray, crs: pyproj.CRS | None
+    lon: np.ndarray, lat: np.ndarray, crs: pyproj.CRS | None, where: str = ""
 ) -> tuple[np.ndarray, np.ndarray]:
     """Convert lon/lat WGS84 to coordinates in ``crs`` (the inverse of :func:`to_lonlat`).
 
@@ -145,16 +242,23 @@ def from_lonlat(
         Degrees.
     crs : pyproj.CRS or None
         The target CRS; None means lon/lat WGS84 (no change).
+    where : str
+        The file of ``crs``, for the message.
 
     Returns
     -------
     x, y : numpy.ndarray
-        Coordinates in ``crs``, of the input's shape.
+        Coordinates in ``crs``, of the input's shape; inf where a point lies outside the
+        area ``crs`` covers.
+
+    Raises
+    ------
+    GISError
+        When pyproj cannot convert at all.
     """
     if crs is None or crs == WGS84:
         return np.asarray(lon), np.asarray(lat)
-    x, y = transformer(WGS84, crs).transform(lon, lat)
-    return np.asarray(x), np.asarray(y)
+    return _transform(WGS84, crs, np.asarray(lon), np.asarray(lat), where, strict=False)
 
 
 def check_lonlat(lonlat: np.ndarray, where: str) -> None:

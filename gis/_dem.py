@@ -11,10 +11,15 @@ from pathlib import Path
 import numpy as np
 import pyproj
 
+from ._checks import check_path
 from ._crs import WGS84, crs_from_prj
 from ._errors import GISError
 
-__all__ = ["DEM", "read_dem"]
+__all__ = ["DEM", "HEIGHT_RANGE", "read_dem"]
+
+#: Heights in metres that land on Earth can have, with room to spare: the Dead Sea shore
+#: is at -430 m, Everest at 8849 m. Beyond them a DEM value is a fill value or not metres.
+HEIGHT_RANGE = (-500.0, 9000.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -54,10 +59,13 @@ class DEM:
         Returns
         -------
         numpy.ndarray
-            Metres; NaN off the grid or where all four neighbours have no data.
+            Metres; NaN off the grid (or at non-finite points) or where all four
+            neighbours have no data.
         """
         fx = (np.asarray(x, float) - self.x0) / self.dx
         fy = (np.asarray(y, float) - self.y0) / self.dy
+        off = ~(np.isfinite(fx) & np.isfinite(fy))
+        fx, fy = np.where(off, -2.0, fx), np.where(off, -2.0, fy)  # off the grid
         ny, nx = self.values.shape
         i0 = np.floor(fx).astype(np.int64)
         j0 = np.floor(fy).astype(np.int64)
@@ -84,21 +92,41 @@ class DEM:
         return out
 
 
-def _read_ascii(path: Path) -> DEM:
+_HEADER_KEYS = (
+    "ncols",
+    "nrows",
+    "xllcorner",
+    "xllcenter",
+    "yllcorner",
+    "yllcenter",
+    "cellsize",
+    "nodata_value",
+)
+
+
+def _read_header(path: Path) -> tuple[dict[str, float], int]:
+    """Read the ESRI ASCII header: its known keys as numbers, and its number of lines."""
     header: dict[str, float] = {}
-    with path.open(encoding="ascii", errors="replace") as f:
-        for _ in range(6):
-            pos = f.tell()
-            line = f.readline()
-            parts = line.split()
-            if len(parts) != 2 or not re.match(r"^[a-zA-Z_]+$", parts[0]):
-                f.seek(pos)
-                break
-            try:
-                header[parts[0].lower()] = float(parts[1])
-            except ValueError:
-                break
-        skip = len(header)
+    try:
+        with path.open(encoding="ascii", errors="replace") as f:
+            for _ in range(len(_HEADER_KEYS)):
+                parts = f.readline().split()
+                if len(parts) != 2 or parts[0].lower() not in _HEADER_KEYS:
+                    break
+                try:
+                    header[parts[0].lower()] = float(parts[1])
+                except ValueError:
+                    raise GISError(
+                        f"{path}: the header's {parts[0]} {parts[1]!r} is not a number; fix "
+                        "the header"
+                    ) from None
+    except OSError as exc:
+        raise GISError(f"{path}: cannot read the grid ({exc.strerror or exc})") from None
+    return header, len(header)
+
+
+def _read_ascii(path: Path) -> DEM:
+    header, skip = _read_header(path)
     need = {"ncols", "nrows", "cellsize"}
     if not need <= header.keys() or not (
         {"xllcorner", "xllcenter"} & header.keys() and {"yllcorner", "yllcenter"} & header.keys()
@@ -108,12 +136,17 @@ def _read_ascii(path: Path) -> DEM:
             "yllcorner|yllcenter, cellsize and optionally NODATA_value); export the DEM as "
             "an ESRI ASCII grid (.asc) or an SRTM .hgt tile"
         )
-    ncols, nrows, cell = int(header["ncols"]), int(header["nrows"]), header["cellsize"]
-    if ncols < 2 or nrows < 2 or not (np.isfinite(cell) and cell > 0):
+    for key, value in header.items():
+        if not np.isfinite(value) and key != "nodata_value":
+            raise GISError(f"{path}: the header's {key} {value:g} is not a finite number; fix it")
+    ncols, nrows, cell = header["ncols"], header["nrows"], header["cellsize"]
+    if ncols != int(ncols) or nrows != int(nrows) or ncols < 2 or nrows < 2 or cell <= 0:
         raise GISError(
-            f"{path}: the header's ncols {ncols}, nrows {nrows}, cellsize {cell:g} do not make "
-            "a grid (needs 2 or more columns and rows and a positive cellsize); fix the header"
+            f"{path}: the header's ncols {ncols:g}, nrows {nrows:g}, cellsize {cell:g} do not "
+            "make a grid (needs whole numbers of 2 or more columns and rows and a positive "
+            "cellsize); fix the header"
         )
+    ncols, nrows = int(ncols), int(nrows)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # no numbers: the shape check says so
@@ -197,7 +230,9 @@ def read_dem(path: str | PathLike[str]) -> DEM:
 
     ESRI grids are in the CRS of a ``.prj`` beside them, else lon/lat (EPSG:4326); NODATA
     becomes NaN. SRTM tiles are 1 or 3 arc-second lon/lat, -32768 = no data. GeoTIFFs
-    must be one band and north up; their EPSG code and GDAL nodata tag are used.
+    must be one band and north up; their EPSG code and GDAL nodata tag are used. The
+    values are not range-checked here (the reader serves other grids too);
+    :func:`gis.terrain` refuses heights outside :data:`HEIGHT_RANGE`.
 
     Parameters
     ----------
@@ -212,9 +247,10 @@ def read_dem(path: str | PathLike[str]) -> DEM:
     Raises
     ------
     GISError
-        When the file is missing or not a DEM of these kinds.
+        When ``path`` is not a path, the file is missing or not a DEM of these kinds, or
+        its header or georeference is damaged.
     """
-    path = Path(path)
+    path = check_path(path, "a DEM (.asc, .hgt or .tif)", "read_dem: path")
     if not path.is_file():
         raise GISError(
             f"{path}: DEM file not found; give an ESRI ASCII grid (.asc), an SRTM tile (.hgt) "

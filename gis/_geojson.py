@@ -19,27 +19,28 @@ def _list(value: object) -> list:
 
 
 def _is_ring(a: np.ndarray) -> bool:
-    return a.ndim == 2 and a.shape[1] >= 2 and len(a) >= 3
+    return a.ndim == 2 and a.shape[1] >= 2
 
 
-def _polygons_of(geom: object, out: list) -> None:
-    """Collect the ring lists of every (Multi)Polygon in a GeoJSON object, depth first."""
-    if not isinstance(geom, dict):
-        return
-    kind = geom.get("type")
-    if kind == "FeatureCollection":
-        for feature in _list(geom.get("features")):
-            _polygons_of(feature, out)
-    elif kind == "Feature":
-        _polygons_of(geom.get("geometry"), out)
-    elif kind == "GeometryCollection":
-        for part in _list(geom.get("geometries")):
-            _polygons_of(part, out)
-    elif kind == "Polygon":
-        out.append(geom.get("coordinates"))
-    elif kind == "MultiPolygon":
-        parts = geom.get("coordinates")
-        out.extend(parts if isinstance(parts, list) else [parts])
+def _polygons_of(doc: object, out: list) -> None:
+    """Collect the ring lists of every (Multi)Polygon in a GeoJSON object, in file order."""
+    todo = [doc]  # a stack, not recursion: collections may nest as deep as JSON allows
+    while todo:
+        geom = todo.pop()
+        if not isinstance(geom, dict):
+            continue
+        kind = geom.get("type")
+        if kind == "FeatureCollection":
+            todo.extend(reversed(_list(geom.get("features"))))
+        elif kind == "Feature":
+            todo.append(geom.get("geometry"))
+        elif kind == "GeometryCollection":
+            todo.extend(reversed(_list(geom.get("geometries"))))
+        elif kind == "Polygon":
+            out.append(geom.get("coordinates"))
+        elif kind == "MultiPolygon":
+            parts = geom.get("coordinates")
+            out.extend(parts if isinstance(parts, list) else [parts])
 
 
 def _name_of(doc: dict) -> str:
@@ -76,10 +77,24 @@ def read_geojson(path: Path, crs: object = None) -> tuple[list[Polygon], str]:
         On malformed JSON or coordinates, or an unknown CRS.
     """
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        text = path.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise GISError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise GISError(
+            f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start}); save the GeoJSON "
+            "as UTF-8 (RFC 7946)"
+        ) from None
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
         raise GISError(
             f"{path}: not valid JSON ({exc}); give a GeoJSON file (RFC 7946) of the lake"
+        ) from None
+    except RecursionError:
+        raise GISError(
+            f"{path}: the JSON nests too deep to read (arrays or objects thousands of "
+            "levels deep); give a GeoJSON file (RFC 7946) of the lake"
         ) from None
     if not isinstance(doc, dict) or "type" not in doc:
         raise GISError(
@@ -102,9 +117,10 @@ def read_geojson(path: Path, crs: object = None) -> tuple[list[Polygon], str]:
                 "[lon, lat] positions"
             ) from None
         # a ring that is not a list of positions has no area: leave it (and, for an
-        # exterior, its polygon) out, as Outline does with rings of under 3 vertices
+        # exterior, its polygon) out; Outline leaves out (and notes) rings of under 3
+        # vertices
         if not arrays or not _is_ring(arrays[0]):
             continue
-        rings_ll = [to_lonlat(a[:, :2], crs_obj) for a in arrays if _is_ring(a)]
+        rings_ll = [to_lonlat(a[:, :2], crs_obj, str(path)) for a in arrays if _is_ring(a)]
         polygons.append(Polygon(rings_ll[0], tuple(rings_ll[1:])))
     return polygons, _name_of(doc)

@@ -91,7 +91,10 @@ def read_shapefile(path: Path, crs: object = None) -> tuple[list[Polygon], str]:
         rings = [r for r in rings if len(r) >= 3 and ring_area(r) != 0.0]
         polygons.extend(_assemble(rings))
     polygons = [
-        Polygon(to_lonlat(p.exterior, crs_obj), tuple(to_lonlat(h, crs_obj) for h in p.holes))
+        Polygon(
+            to_lonlat(p.exterior, crs_obj, str(path)),
+            tuple(to_lonlat(h, crs_obj, str(path)) for h in p.holes),
+        )
         for p in polygons
     ]
     return polygons, path.stem

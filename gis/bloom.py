@@ -21,12 +21,13 @@ import cv2
 import numpy as np
 from scipy import ndimage
 
+from ._checks import check_path
 from ._crs import from_lonlat
 from ._errors import GISError
 from .image import GeoImage, _cells, _grid_points, _sample, patch_average, read_image
 from .outline import read_outline
-from .projection import Projection
-from .rasterize import grid_shape, grid_spacing, project_rings, water_fraction
+from .projection import Projection, check_projection
+from .rasterize import grid_origin, grid_shape, grid_spacing, project_rings, water_fraction
 
 __all__ = [
     "DEFAULT_COLOUR_THRESHOLD",
@@ -176,6 +177,14 @@ def _classify(
         return finite & (band >= threshold) & ~nodata, nodata
 
 
+def _bloom_source(source: object, where: str) -> GeoImage | np.ndarray | Path:
+    """Return a bloom map source as given (an image) or as a Path, or raise naming it."""
+    if isinstance(source, (GeoImage, np.ndarray)):
+        return source
+    what = "a bloom map (GeoJSON, Shapefile, or an image with its world file)"
+    return check_path(source, what, f"{where}: source")
+
+
 def read_bloom_map(
     source: str | PathLike[str] | GeoImage | np.ndarray,
     projection: Projection,
@@ -234,6 +243,9 @@ def read_bloom_map(
         shape, a georeferenced image that does not overlap the grid, or a bad threshold.
     """
     shape = grid_shape(shape, spacing, "read_bloom_map")
+    origin = grid_origin(origin, "read_bloom_map")
+    projection = check_projection(projection, "read_bloom_map")
+    source = _bloom_source(source, "read_bloom_map")
     if solid is not None and np.shape(solid) != shape:
         raise GISError(f"read_bloom_map: solid has shape {np.shape(solid)}, the grid is {shape}")
     if isinstance(source, (GeoImage, np.ndarray)):
@@ -492,6 +504,9 @@ def read_bloom_phi(
         As :func:`read_bloom_map`, and when ``min_patch`` or ``work_spacing`` is bad.
     """
     shape = grid_shape(shape, spacing, "read_bloom_phi")
+    origin = grid_origin(origin, "read_bloom_phi")
+    projection = check_projection(projection, "read_bloom_phi")
+    source = _bloom_source(source, "read_bloom_phi")
     dx, dy = grid_spacing(spacing, "read_bloom_phi")
     ny, nx = shape
     if solid is not None and np.shape(solid) != shape:

@@ -9,6 +9,11 @@ top, north up); the grids returned follow DESIGN.md (row 0 south).
 
 from __future__ import annotations
 
+import contextlib
+import logging
+import os
+import tempfile
+from collections.abc import Iterator
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -19,10 +24,11 @@ import numpy as np
 import pyproj
 from scipy.interpolate import RectBivariateSpline
 
+from ._checks import check_path, shown
 from ._crs import WGS84, crs_from_prj, from_lonlat, parse_crs
 from ._errors import GISError
-from .projection import Projection
-from .rasterize import check_grid_size, grid_shape, grid_spacing
+from .projection import Projection, check_projection
+from .rasterize import check_grid_size, grid_origin, grid_shape, grid_spacing
 
 __all__ = [
     "GeoImage",
@@ -69,6 +75,24 @@ class GeoImage:
     source: str = ""
     valid: np.ndarray | None = None
 
+    def __post_init__(self) -> None:
+        where = self.source or "image"
+        pixels = _image_array(self.pixels, where)
+        object.__setattr__(self, "pixels", pixels)
+        if self.transform is not None:
+            transform = _affine(self.transform)
+            if transform is None:
+                raise GISError(
+                    f"{where}: transform={self.transform!r} must be the six finite numbers "
+                    "A D B E C F of a world file, with A E - B D != 0"
+                )
+            object.__setattr__(self, "transform", transform)
+        if self.valid is not None and np.shape(self.valid) != pixels.shape[:2]:
+            raise GISError(
+                f"{where}: valid has shape {np.shape(self.valid)}, the pixels "
+                f"{pixels.shape[:2]}; give a bool (H, W) mask or None"
+            )
+
     @property
     def shape(self) -> tuple[int, int]:
         """``(H, W)`` in pixels."""
@@ -100,21 +124,73 @@ class GeoImage:
         return (e * dx - b * dy) / det, (-d * dx + a * dy) / det
 
 
+def _affine(values: object) -> tuple[float, float, float, float, float, float] | None:
+    """Return ``values`` as a world-file affine (six finite numbers, A E - B D != 0), or None."""
+    try:
+        t = tuple(float(v) for v in values)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        return None
+    if len(t) != 6 or not np.all(np.isfinite(t)) or t[0] * t[3] - t[1] * t[2] == 0:
+        return None
+    return t  # type: ignore[return-value]
+
+
+def _image_array(pixels: object, where: str) -> np.ndarray:
+    """Return ``pixels`` as an (H, W) or (H, W, bands) array of numbers, or raise."""
+    try:
+        arr = np.asarray(pixels)
+    except ValueError:  # ragged nested lists
+        arr = np.asarray(None)
+    if arr.dtype.kind not in "biuf":
+        raise GISError(
+            f"{where}: pixels of dtype {arr.dtype} are not an image; give numbers (uint8 RGB, "
+            "or one band of values)"
+        )
+    if arr.ndim not in (2, 3) or min(arr.shape[:2]) < 1:
+        raise GISError(
+            f"{where}: pixels of shape {arr.shape} are not an image; give (H, W), (H, W, 3) "
+            "RGB or (H, W, 4) RGBA"
+        )
+    return arr
+
+
+@contextlib.contextmanager
+def _c_stderr_to_log(path: Path) -> Iterator[None]:
+    """Send what C libraries print to stderr meanwhile (libpng's warnings) to the log.
+
+    libpng writes its warnings ("iCCP: known incorrect sRGB profile", "Not enough image
+    data") straight to file descriptor 2, past Python; they go to the ``bloomfront``
+    logger instead, so that a bad image gives one line, the error.
+    """
+    try:
+        saved = os.dup(2)
+    except OSError:  # no stderr to redirect
+        yield
+        return
+    with tempfile.TemporaryFile() as caught:
+        os.dup2(caught.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            caught.seek(0)
+            text = caught.read().decode(errors="replace").strip()
+            if text:
+                logging.getLogger("bloomfront").info("reading %s: %s", path, text)
+
+
 def _read_world_file(path: Path) -> tuple[float, float, float, float, float, float]:
     try:
-        values = [float(v) for v in path.read_text(errors="replace").split()]
-    except ValueError:
-        values = []
-    if (
-        len(values) != 6
-        or not np.all(np.isfinite(values))
-        or values[0] * values[3] - values[1] * values[2] == 0
-    ):
+        transform = _affine(path.read_text(errors="replace").split())
+    except OSError:
+        transform = None
+    if transform is None:
         raise GISError(
             f"{path}: not a world file (needs six finite numbers A D B E C F, one a line, with "
             "A E - B D != 0); fix it or leave it out"
         )
-    return tuple(values)  # type: ignore[return-value]
+    return transform
 
 
 def read_image(
@@ -148,7 +224,7 @@ def read_image(
     GISError
         When the file is missing or not an image, or the world file or CRS is bad.
     """
-    path = Path(path)
+    path = check_path(path, "an image (PNG, JPEG or GeoTIFF)", "read_image: path")
     if not path.is_file():
         raise GISError(f"{path}: image file not found; give the path of a PNG, JPEG or GeoTIFF")
     valid = None
@@ -165,7 +241,23 @@ def read_image(
         if valid is not None and valid.all():
             valid = None
     else:
-        raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+        try:
+            with _c_stderr_to_log(path):
+                raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+        except cv2.error as exc:  # OpenCV 5 raises where 4 returned None (2**30 pixels)
+            reason = str(exc).strip().splitlines()[-1]
+            too_big = "CV_IO_MAX_IMAGE_PIXELS" in reason or "validateInputImageSize" in reason
+            raise GISError(
+                f"{path}: the image is too big to read (over 2**30 pixels); crop or "
+                "downsample it first"
+                if too_big
+                else f"{path}: OpenCV cannot read the image ({reason}); give a PNG, JPEG "
+                "or GeoTIFF file"
+            ) from None
+        except MemoryError:
+            raise GISError(
+                f"{path}: the image does not fit in memory; crop or downsample it first"
+            ) from None
         if raw is None:
             raise GISError(
                 f"{path}: not an image OpenCV can read; give a PNG, JPEG or GeoTIFF file"
@@ -189,7 +281,7 @@ def read_image(
         found = [path.with_suffix(s) for s in suffixes if path.with_suffix(s).is_file()]
         world = found[0] if found else None
     else:
-        world = Path(world_file)
+        world = check_path(world_file, "a world file (.pgw, .jgw, .tfw, .wld)", "world_file")
         if not world.is_file():
             raise GISError(f"{world}: world file not found; give its path or leave it out")
     transform = _read_world_file(world) if world is not None else tif_transform
@@ -218,8 +310,8 @@ def _as_pixels(image: Any) -> tuple[np.ndarray, np.ndarray | None, str]:
     if isinstance(image, (str, PathLike)):
         img = read_image(image)
         return img.pixels, img.valid, img.source
-    arr = np.asarray(image)
-    if arr.ndim not in (2, 3) or (arr.ndim == 3 and arr.shape[2] not in (1, 3, 4)):
+    arr = _image_array(image, "image")
+    if arr.ndim == 3 and arr.shape[2] not in (1, 3, 4):
         raise GISError(
             f"image of shape {arr.shape} is not an image; give (H, W), (H, W, 3) RGB or "
             "(H, W, 4) RGBA"
@@ -325,6 +417,11 @@ def _initial_labels(rgb: np.ndarray, valid: np.ndarray | None, hint: Any) -> np.
     seeds = None
     if hint is not None:
         hint_arr = np.asarray(hint)
+        if hint_arr.dtype.kind not in "biuf" or not np.all(np.isfinite(hint_arr)):
+            raise GISError(
+                "hint must be numbers: a rectangle (x, y, width, height), a water mask or "
+                f"seed points (col, row); got {str(hint)[:60]!r}"
+            )
         if hint_arr.shape == (h, w):
             mask = hint_arr
             if mask.dtype == bool:
@@ -578,6 +675,12 @@ def _grid_points(
     Raises when the image has no georeference, the grid is bad or too big, or no point
     of the grid falls on the image.
     """
+    if not isinstance(image, GeoImage):
+        raise GISError(
+            f"image={shown(image)} (type {type(image).__name__}) is not a gis.GeoImage; "
+            "read it with gis.read_image(path) (a georeferenced image: with its world file)"
+        )
+    projection = check_projection(projection, image.source or "image")
     where = image.source or "image"
     if image.transform is None:
         raise GISError(
@@ -587,6 +690,7 @@ def _grid_points(
         )
     ny, nx = grid_shape(shape, spacing, where)
     dx, dy = grid_spacing(spacing, where)
+    origin = grid_origin(origin, where)
     s = int(supersample)
     off = (np.arange(s) + 0.5) / s - 0.5
     xs = origin[0] + dx * (np.arange(nx)[:, None] + off[None, :]).ravel()
@@ -628,7 +732,8 @@ def _on_image(shape: tuple[int, int], col: np.ndarray, row: np.ndarray) -> np.nd
 def _sample(values: np.ndarray, col: np.ndarray, row: np.ndarray, fill: Any) -> np.ndarray:
     """Pick the pixel of ``values`` nearest each fractional (col, row); ``fill`` off the image."""
     inside = _on_image(values.shape[:2], col, row)
-    c, r = np.rint(col).astype(np.int64), np.rint(row).astype(np.int64)
+    c, r = np.where(inside, np.rint(col), 0), np.where(inside, np.rint(row), 0)
+    c, r = c.astype(np.int64), r.astype(np.int64)
     out = np.empty(col.shape + values.shape[2:], dtype=np.result_type(values, np.asarray(fill)))
     out[...] = fill
     out[inside] = values[r[inside], c[inside]]

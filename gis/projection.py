@@ -17,11 +17,12 @@ import pyproj
 from geographiclib.geodesic import Geodesic
 from geographiclib.polygonarea import PolygonArea
 
+from ._checks import shown
 from ._crs import check_lonlat
 from ._errors import GISError
 from .outline import Outline, check_outline
 
-__all__ = ["Projection", "geodesic_area"]
+__all__ = ["Projection", "check_projection", "geodesic_area"]
 
 Engine = Literal["proj", "geographiclib"]
 _WGS84 = Geodesic.WGS84
@@ -33,10 +34,9 @@ def _pair(a: object, b: object, where: str) -> tuple[np.ndarray, np.ndarray]:
     try:
         return np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float))
     except (TypeError, ValueError):
-        shown = f"{a!r}, {b!r}"
-        shown = shown if len(shown) <= 80 else shown[:77] + "..."
         raise GISError(
-            f"{where}: ({shown}) must be numbers or arrays of numbers of matching shapes"
+            f"{where}: ({shown(a, 40)}, {shown(b, 40)}) must be numbers or arrays of numbers "
+            "of matching shapes"
         ) from None
 
 
@@ -95,12 +95,27 @@ class Projection:
         Returns
         -------
         Projection
-            Centred at ``((lon_min + lon_max) / 2, (lat_min + lat_max) / 2)``.
+            Centred at ``((lon_min + lon_max) / 2, (lat_min + lat_max) / 2)`` (across the
+            antimeridian, that longitude taken back to -180..180).
         """
         lon_min, lat_min, lon_max, lat_max = check_outline(
             outline, "Projection.for_outline"
         ).bounds
-        return cls(0.5 * (lon_min + lon_max), 0.5 * (lat_min + lat_max), engine=engine)
+        lon0 = 0.5 * (lon_min + lon_max)
+        lon0 = lon0 - 360.0 if lon0 > 180.0 else lon0
+        return cls(lon0, 0.5 * (lat_min + lat_max), engine=engine)
+
+    @property
+    def crs(self) -> pyproj.CRS:
+        """The same projection as a CRS, for georeferenced files (GeoTIFF, NetCDF).
+
+        PROJ's ellipsoidal ``aeqd`` solves the same geodesic problems (GeographicLib's
+        algorithms), so a GIS that reads this CRS places the grid where it is here.
+        """
+        return pyproj.CRS.from_proj4(
+            f"+proj=aeqd +lat_0={self.lat0!r} +lon_0={self.lon0!r} +x_0=0 +y_0=0 "
+            "+datum=WGS84 +units=m +no_defs"
+        )
 
     def forward(self, lon: object, lat: object) -> tuple[np.ndarray, np.ndarray]:
         """Project lon/lat degrees to x/y metres.
@@ -178,6 +193,36 @@ class Projection:
             lat = np.array([r["lat2"] for r in res], dtype=float)
             lon = (lon + 180.0) % 360.0 - 180.0
         return lon.reshape(shape)[()], lat.reshape(shape)[()]
+
+
+def check_projection(projection: object, where: str) -> Projection:
+    """Return ``projection`` when it is a :class:`Projection`, else raise saying how to get one.
+
+    Parameters
+    ----------
+    projection : object
+        What the caller was given.
+    where : str
+        The caller, for the message.
+
+    Returns
+    -------
+    Projection
+        ``projection`` itself.
+
+    Raises
+    ------
+    GISError
+        When ``projection`` is not a :class:`Projection` (a name such as ``"aeqd"``, or a
+        pyproj object, most likely).
+    """
+    if isinstance(projection, Projection):
+        return projection
+    raise GISError(
+        f"{where}: projection={shown(projection)} (type {type(projection).__name__}) is not "
+        "a gis.Projection; give gis.Projection.for_outline(outline) or gis.Projection(lon0, "
+        "lat0) (the projection is always azimuthal equidistant about the lake)"
+    )
 
 
 def _ring_area(ring: np.ndarray, engine: Engine) -> float:

@@ -10,12 +10,13 @@ import numpy as np
 from ._errors import GISError
 from ._scanline import Crossings
 from .outline import Outline, check_outline
-from .projection import Projection
+from .projection import Projection, check_projection
 
 __all__ = [
     "check_grid_size",
     "connect_diagonals",
     "grid_limit",
+    "grid_origin",
     "grid_shape",
     "grid_spacing",
     "plan_grid",
@@ -120,6 +121,35 @@ def grid_spacing(spacing: object, where: str) -> tuple[float, float]:
             f"{where}: spacing={spacing!r} must be a positive number of metres, or (dx, dy)"
         )
     return float(dx), float(dy)
+
+
+def grid_origin(origin: object, where: str) -> tuple[float, float]:
+    """Return a grid's origin as ``(x0, y0)``, checked.
+
+    Parameters
+    ----------
+    origin : (float, float)
+        Metres: the centre of cell ``[0, 0]``.
+    where : str
+        The caller, for the message.
+
+    Returns
+    -------
+    tuple of float
+        ``(x0, y0)``, both finite.
+
+    Raises
+    ------
+    GISError
+        When ``origin`` is not two finite numbers.
+    """
+    try:
+        x0, y0 = (float(v) for v in origin)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        x0 = y0 = math.nan
+    if not (math.isfinite(x0) and math.isfinite(y0)):
+        raise GISError(f"{where}: origin={origin!r} must be two finite numbers (x0, y0) in metres")
+    return x0, y0
 
 
 def check_grid_size(nx: int, ny: int, spacing: float | None, where: str) -> None:
@@ -356,12 +386,14 @@ def rasterize(
     Raises
     ------
     GISError
-        On bad arguments (an ``outline`` that is not an :class:`Outline`, say), or a grid
-        that would not fit in memory.
+        On bad arguments (an ``outline`` that is not an :class:`Outline`, a
+        ``projection`` that is not a :class:`Projection`, say), or a grid that would not
+        fit in memory.
     """
     outline = check_outline(outline, "rasterize")
     if projection is None:
         projection = Projection.for_outline(outline)
+    projection = check_projection(projection, "rasterize")
     if not isinstance(supersample, (int, np.integer)) or not 1 <= supersample <= 64:
         raise GISError(f"rasterize: supersample={supersample!r} must be an integer 1..64")
     rings_xy = project_rings(outline, projection)

@@ -9,10 +9,10 @@ import numpy as np
 from scipy import ndimage
 
 from ._crs import from_lonlat
-from ._dem import DEM, read_dem
+from ._dem import DEM, HEIGHT_RANGE, read_dem
 from ._errors import GISError
-from .projection import Projection
-from .rasterize import grid_spacing
+from .projection import Projection, check_projection
+from .rasterize import grid_origin, grid_spacing
 
 if TYPE_CHECKING:
     import pyvista as pv
@@ -78,6 +78,22 @@ def _as_dems(dem: Any) -> list[DEM]:
     return [d if isinstance(d, DEM) else read_dem(d) for d in items]
 
 
+def _check_heights(z: np.ndarray, lon: np.ndarray, lat: np.ndarray, dem: DEM) -> np.ndarray:
+    """Return the heights ``z`` sampled from ``dem``, or raise where one is off the Earth's."""
+    low, high = HEIGHT_RANGE
+    with np.errstate(invalid="ignore"):
+        bad = ~np.isnan(z) & ~((z >= low) & (z <= high))
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise GISError(
+            f"{dem.source or 'DEM'}: height {z[k]:g} m near lon {lon[k]:.5f}, lat {lat[k]:.5f} "
+            f"is beyond any on Earth ({low:g} to {high:g} m); mark missing data with the "
+            "file's nodata value (NODATA_value in an ESRI grid, the GDAL nodata tag in a "
+            "GeoTIFF), and give heights in metres"
+        )
+    return z
+
+
 def _number(value: object, name: str, minimum: float, *, strict: bool) -> float:
     """``value`` as a finite float above (``strict``) or at ``minimum``, else a GISError."""
     try:
@@ -127,18 +143,22 @@ def land_heights(
     Raises
     ------
     GISError
-        When a DEM cannot be read, or no DEM has data on the grid's land.
+        When a DEM cannot be read, holds heights outside :data:`gis._dem.HEIGHT_RANGE`
+        (fill values, or not metres) where the grid samples it, or no DEM has data on the
+        grid's land.
     """
     solid = np.asarray(solid, bool)
     dx, dy = grid_spacing(spacing, "land_heights")
+    x0, y0 = grid_origin(origin, "land_heights")
+    projection = check_projection(projection, "land_heights")
     ny, nx = solid.shape
-    gx, gy = np.meshgrid(origin[0] + dx * np.arange(nx), origin[1] + dy * np.arange(ny))
+    gx, gy = np.meshgrid(x0 + dx * np.arange(nx), y0 + dy * np.arange(ny))
     lon, lat = projection.inverse(gx, gy)
     z = np.full(solid.shape, np.nan)
     for d in _as_dems(dem):
-        x, y = from_lonlat(lon, lat, d.crs)
+        x, y = from_lonlat(lon, lat, d.crs, d.source)
         todo = np.isnan(z)
-        z[todo] = d.sample(x[todo], y[todo])
+        z[todo] = _check_heights(d.sample(x[todo], y[todo]), lon[todo], lat[todo], d)
     land_data = solid & np.isfinite(z)
     if not land_data.any():
         raise GISError(
@@ -204,7 +224,8 @@ def terrain(
     Raises
     ------
     GISError
-        On bad arguments, or a DEM without a projection or without data on land.
+        On bad arguments, or a DEM without a projection, without data on land, or with
+        heights beyond any on Earth (fill values that no nodata marks).
     """
     import pyvista as pv
 
@@ -215,6 +236,7 @@ def terrain(
             f"of shape {solid.shape}"
         )
     dx, dy = grid_spacing(spacing, "terrain")
+    origin = grid_origin(origin, "terrain")
     exaggeration = _number(exaggeration, "exaggeration", 0.0, strict=True)
     height = _number(height, "height", 0.0, strict=False)
     if lake_level is not None:
@@ -225,6 +247,7 @@ def terrain(
                 "terrain: a DEM needs the grid's projection to be placed; pass "
                 "projection=Projection.for_outline(outline) (the one given to rasterize)"
             )
+        projection = check_projection(projection, "terrain")
         h = land_heights(solid, (dx, dy), origin, projection, dem, lake_level=lake_level)
     else:
         h = synthetic_relief(solid, (dx, dy), height=height)

@@ -8,7 +8,7 @@ import pytest
 import pyvista as pv
 
 from app import export
-from app._atomic import Staging, atomic_path
+from app._atomic import MANIFEST, Staging, atomic_path
 
 
 def disc_phi(n=41, h=1.0, holes=False):
@@ -168,11 +168,70 @@ def test_staging_commits_and_aborts(tmp_path):
     elsewhere = tmp_path / "movie.gif"
     staging.elsewhere(elsewhere).write_text("gif")
     staging.commit()
-    assert sorted(p.name for p in out.iterdir()) == ["area.csv", "frames"]
-    assert [p.name for p in (out / "frames").iterdir()] == ["frame_0000.png"]
+    listing = [MANIFEST, "area.csv", "frames"]
+    assert sorted(p.name for p in out.iterdir()) == listing
+    # a file bloomfront did not write (the manifest does not list it) is kept
+    assert sorted(p.name for p in (out / "frames").iterdir()) == [
+        "frame_0000.png",
+        "frame_0009.png",
+    ]
     assert elsewhere.read_text() == "gif"
     staging = Staging(out)
     staging.path("area.csv").write_text("half")
     staging.abort()
     assert (out / "area.csv").read_text() == "a"
-    assert sorted(p.name for p in out.iterdir()) == ["area.csv", "frames"]
+    assert sorted(p.name for p in out.iterdir()) == listing
+
+
+def test_specks_below_a_cell_fraction_are_left_out():
+    # one point a hair under zero is a speck of about 1e-12 of a cell, not a patch
+    phi = disc_phi()
+    phi[5, 5] = -1e-6
+    polygons = export.covered_polygons(phi, None, 1.0, (0.0, 0.0))
+    assert len(polygons) == 1
+    assert export.ring_area(polygons[0][0]) == pytest.approx(np.pi * 100, rel=0.01)
+
+
+def test_rings_that_rounding_flattens_are_never_written_clockwise():
+    polygons = export.covered_polygons(disc_phi(holes=True), None, 1.0, (0.0, 0.0))
+
+    def scaled(factor):  # rings a few 1e-7 degrees across: 7 digits flatten the smaller
+        return lambda x, y: (np.asarray(x) * factor, np.asarray(y) * factor)
+
+    feature = export.front_feature(polygons, scaled(1e-8), 0.0)
+    (exterior,) = feature["geometry"]["coordinates"]  # the hole rounds to no area: left out
+    assert export.ring_area(np.array(exterior)) > 0
+    flat = export.front_feature(polygons, scaled(1e-9), 0.0)  # all of it rounds to a point
+    assert flat["geometry"] == {"type": "MultiPolygon", "coordinates": []}
+
+
+def test_front_across_the_antimeridian_is_split_at_180():
+    import gis
+
+    projection = gis.Projection(180.0, -17.0)
+    polygons = export.covered_polygons(disc_phi(holes=True), None, 500.0, (-10000, -10000))
+    feature = export.front_feature(polygons, projection.inverse, 0.0)
+    assert feature["geometry"]["type"] == "MultiPolygon"
+    parts = feature["geometry"]["coordinates"]
+    assert len(parts) == 2  # the annulus, cut in two C shapes
+    east, west = sorted(parts, key=lambda p: -p[0][0][0])
+    assert_valid_fronts(
+        {"type": "FeatureCollection", "features": [feature]}, (-180, -18, 180, -16)
+    )
+    assert np.array(east[0])[:, 0].min() > 179 and np.array(east[0])[:, 0].max() == 180.0
+    assert np.array(west[0])[:, 0].max() < -179 and np.array(west[0])[:, 0].min() == -180.0
+
+
+def test_percent_of_lake_is_at_most_100():
+    import solver
+
+    solid = np.ones((40, 50), bool)
+    solid[4:36, 4:46] = False
+    solid[10:14, 30:38] = True  # an island
+    solid[30:36, 4:9] = True  # a corner of land
+    domain = solver.Domain(solid, 25.0)
+    sim = solver.Simulation(domain, np.full(solid.shape, -1e3), growth=0.01)
+    sim.advance(600.0)
+    text = export.area_csv([600.0], [sim.covered_area()], domain.water_area())
+    percent = float(text.splitlines()[1].split(",")[3])
+    assert percent == pytest.approx(100.0, abs=1e-6)

@@ -129,7 +129,7 @@ def test_default_run_writes_consistent_outputs(default_run):
     )
     reader.set_active_time_value(172800)
     np.testing.assert_array_equal(reader.read()[0]["phi"], final["phi"])
-    assert not [p for p in out.rglob(".*")]  # no temporary leftovers
+    assert [p.name for p in out.rglob(".*")] == [".bloomfront-files.json"]  # no leftovers
 
 
 def test_same_input_same_files(default_run, tmp_path):

@@ -67,7 +67,9 @@ def test_memory_is_a_few_full_grid_arrays():
     try:
         sim = solver.Simulation(domain, phi0, growth=0.1, drift=drift)
         held, peak = tracemalloc.get_traced_memory()
-        assert held < 8 * full and peak < 10 * full
+        # phi, its work and coefficient arrays, the drift's two, the land's distance and
+        # layers, phi before a step and the arrival map: ten at most, a dozen at the peak
+        assert held < 10 * full and peak < 12 * full
         tracemalloc.reset_peak()
         before = tracemalloc.get_traced_memory()[0]
         sim.advance(10.0)

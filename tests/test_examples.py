@@ -76,6 +76,10 @@ def test_example_runs(path, tmp_path, request):
         assert along == pytest.approx(drifted, rel=0.15) and across < 0.1 * drifted
     if scenario.output.movie is not None:
         assert (out / scenario.output.movie).stat().st_size > 0
+    if scenario.points:  # one row per watch point, each with its name
+        with (out / "points.csv").open() as handle:
+            rows = list(csv.DictReader(handle))
+        assert [r["name"] for r in rows] == [p.name for p in scenario.points]
 
 
 def test_forcing_script_reproduces_the_committed_files(tmp_path):

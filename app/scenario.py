@@ -25,6 +25,7 @@ from app.units import MAX_DRIFT_SPEED, MAX_GROWTH_SPEED, MAX_WIND_SPEED, format_
 __all__ = [
     "DEFAULT_START",
     "DEFAULT_TOML",
+    "MAX_ISOCHRONES",
     "MAX_OUTPUT_TIMES",
     "DriftSpec",
     "GridSpec",
@@ -49,6 +50,8 @@ DEFAULT_START = datetime(2021, 5, 30, 8, 0, tzinfo=timezone(timedelta(hours=8)))
 
 #: Most output times a run may record: each is a frame and a .vti file of the whole grid.
 MAX_OUTPUT_TIMES = 5000
+#: Most isochrones a run draws (each is a contour of the whole arrival map).
+MAX_ISOCHRONES = 500
 
 #: The built-in default scenario (also ``examples/taihu.toml``).
 DEFAULT_TOML = """\
@@ -433,7 +436,7 @@ class OutputSpec(_Section):
         return times
 
     def check_count(self, duration: float) -> None:
-        """Raise when the output times over ``duration`` would be more than a run can write.
+        """Raise when the output times or isochrones over ``duration`` are more than a run makes.
 
         Parameters
         ----------
@@ -443,8 +446,16 @@ class OutputSpec(_Section):
         Raises
         ------
         ScenarioError
-            Naming the key, what it asks for and :data:`MAX_OUTPUT_TIMES`.
+            Naming the key, what it asks for and :data:`MAX_OUTPUT_TIMES` (or
+            :data:`MAX_ISOCHRONES`).
         """
+        if self.isochrone_every is not None and duration / self.isochrone_every > MAX_ISOCHRONES:
+            raise ScenarioError(
+                f"output.isochrone_every = {format_duration(self.isochrone_every)} over "
+                f"{format_duration(duration)} asks for "
+                f"{duration / self.isochrone_every:.3g} isochrones; a run draws at most "
+                f"{MAX_ISOCHRONES}: give a longer isochrone_every"
+            )
         if self.every is None or self.times is not None:
             return  # frames and times are bounded by their own ranges
         count = duration / self.every + 1

@@ -241,3 +241,11 @@ lat = {CENTRE[1] + 0.01}
     (a0, c0), (a1, c1) = firsts
     assert np.isfinite(a0)
     assert a1 == pytest.approx(a0, abs=60.0) and c1 == pytest.approx(c0, abs=60.0)
+
+
+def test_too_many_isochrones_are_refused_before_the_run(tmp_path, capsys):
+    path = scenario_file(tmp_path, GROWING.replace('isochrone_every = "3 h"',
+                                                    'isochrone_every = "1 s"'))
+    rc = main(["run", str(path), "--out", str(tmp_path / "out"), "--quiet"])
+    assert_one_line_error(capsys, rc, "output.isochrone_every = 1 s", "at most 500")
+    assert not (tmp_path / "out").exists()

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 import pyvista as pv
+from scipy import ndimage
 
 from app._texture import BloomImage
 
@@ -293,7 +294,7 @@ class Scene:
         self._text.prop.justification_vertical = "top"
         self.watch = None
         self.arrival_shown = False
-        self._arrival: pv.ImageData | None = None
+        self._layers: dict[str, pv.ImageData] = {}
         self.point_labels: list[str] = []
         self._points_xyz = np.zeros((len(case.points), 3))
         if case.points:
@@ -426,33 +427,85 @@ class Scene:
         if self.arrival_shown:
             self._draw_arrival(self.time)
         else:
-            self.plotter.remove_actor("arrival")
-            if ARRIVAL_TITLE in self.plotter.scalar_bars:
-                self.plotter.remove_scalar_bar(ARRIVAL_TITLE)
+            self.show_layer(ARRIVAL_TITLE, None)
 
     def _draw_arrival(self, time: float) -> None:
         arrival = np.asarray(self.case.simulation.arrival)
-        hours = np.where((arrival <= time + 1e-6) & ~self._solid, arrival / 3600.0, np.nan)
-        if self._arrival is None:
+        hours = np.where(arrival <= time + 1e-6, arrival / 3600.0, np.nan)
+        top = max(float(self.case.output_times[-1]) / 3600.0, 1e-6)
+        self.show_layer(ARRIVAL_TITLE, hours, clim=(0.0, top), cmap="viridis", fmt="%.0f")
+
+    def show_layer(
+        self,
+        title: str,
+        values: np.ndarray | None,
+        *,
+        clim: tuple[float, float] = (0.0, 1.0),
+        cmap: str = "viridis",
+        levels: tuple[float, ...] = (),
+        fmt: str = "%.1f",
+    ) -> None:
+        """Show a colour-mapped field over the water with a colour bar; None hides it.
+
+        Parameters
+        ----------
+        title : str
+            The layer's name and its colour bar's title ("arrival (h)", "P(covered)").
+        values : ndarray (ny, nx) or None
+            Values at the grid's points; NaN (and land) is left clear. None removes the
+            layer. Calling again with new values updates it in place.
+        clim : pair of float, optional
+            The colour map's range.
+        cmap : str, optional
+            A matplotlib colour map name.
+        levels : tuple of float, optional
+            Values at which contour lines are drawn over it (where there is no value, the
+            nearest value is taken, so that lines stop at a shore instead of following it).
+        fmt : str, optional
+            The colour bar's number format.
+        """
+        layer = self._layers.get(title)
+        if values is None:
+            if layer is not None:
+                self.plotter.remove_actor(f"layer {title}")
+                self.plotter.remove_actor(f"layer {title} lines")
+                self.plotter.remove_scalar_bar(title)
+                del self._layers[title]
+            return
+        shown = np.where(self._solid, np.nan, np.asarray(values, dtype=float)).ravel()
+        if layer is None:
             nx, ny, _ = self._grid.dimensions
-            dx, dy, _ = self._grid.spacing
-            ox, oy, _ = self._grid.origin
             # over the bloom, under the front
-            self._arrival = pv.ImageData(dimensions=(nx, ny, 1), spacing=(dx, dy, 1.0),
-                                         origin=(ox, oy, 1.5 * self._lift))
-            self._arrival.point_data[ARRIVAL_TITLE] = hours.ravel()
-        else:
-            self._arrival.point_data[ARRIVAL_TITLE][:] = hours.ravel()
-            self._arrival.point_data[ARRIVAL_TITLE].Modified()
-        if "arrival" not in self.plotter.actors:
-            top = max(float(self.case.output_times[-1]) / 3600.0, 1e-6)
+            layer = pv.ImageData(dimensions=(nx, ny, 1), spacing=self._grid.spacing,
+                                 origin=(*self._grid.origin[:2], 1.5 * self._lift))
+            layer.point_data[title] = shown
+            self._layers[title] = layer
             self.plotter.add_mesh(
-                self._arrival, scalars=ARRIVAL_TITLE, cmap="viridis", clim=(0.0, top),
-                nan_opacity=0.0, lighting=False, name="arrival", opacity=0.85,
-                scalar_bar_args={"title": ARRIVAL_TITLE, "vertical": True,
-                                 "position_x": 0.9, "position_y": 0.35, "height": 0.45,
-                                 "width": 0.05, "color": TEXT_RGB, "fmt": "%.0f"},
+                layer, scalars=title, cmap=cmap, clim=clim, nan_opacity=0.0, lighting=False,
+                name=f"layer {title}", opacity=0.85,
+                scalar_bar_args={"title": title, "vertical": True, "position_x": 0.9,
+                                 "position_y": 0.35, "height": 0.45, "width": 0.05,
+                                 "color": TEXT_RGB, "fmt": fmt},
             )
+        else:
+            layer.point_data[title][:] = shown
+            layer.point_data[title].Modified()
+        if levels:
+            # where there is no value (land), the nearest value: lines do not follow shores
+            blank = np.isnan(shown).reshape(self._solid.shape)
+            filled = np.asarray(shown).reshape(blank.shape)
+            if blank.any() and not blank.all():
+                nearest = ndimage.distance_transform_edt(blank, return_distances=False,
+                                                         return_indices=True)
+                filled = filled[tuple(nearest)]
+            source = layer.copy(deep=False)
+            source.point_data.clear()
+            source.point_data[title] = filled.ravel()
+            lines = source.contour(list(levels), scalars=title, method="contour")
+            if lines.n_points:
+                lines.points[:, 2] = 1.8 * self._lift
+            self.plotter.add_mesh(lines, color=TEXT_RGB, line_width=1.5, lighting=False,
+                                  name=f"layer {title} lines", reset_camera=False)
 
     def _draw_points(self, time: float) -> None:
         """Mark the watch points with their names, and their arrival once reached."""

@@ -68,15 +68,15 @@ def test_a_shows_the_arrival_map_as_of_the_time_shown():
         plain = viewer.scene.screenshot()
         viewer.press("a")
         shown = viewer.scene.screenshot()
-        assert "arrival" in viewer.plotter.actors
+        assert "layer arrival (h)" in viewer.plotter.actors
         shape = viewer.case.domain.shape
-        hours = np.asarray(viewer.scene._arrival["arrival (h)"]).reshape(shape)
+        hours = np.asarray(viewer.scene._layers["arrival (h)"]["arrival (h)"]).reshape(shape)
         arrival = np.asarray(viewer.case.simulation.arrival)
         assert np.array_equal(np.isfinite(hours), (arrival <= 2000.0) & ~viewer.case.domain.solid)
         assert np.nanmax(hours) <= 2000.0 / 3600.0 + 1e-9
         assert not np.array_equal(plain, shown)
         viewer.press("a")
-        assert "arrival" not in viewer.plotter.actors
+        assert "layer arrival (h)" not in viewer.plotter.actors
     finally:
         viewer.close()
 

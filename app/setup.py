@@ -17,6 +17,7 @@ import solver
 from app import forcing, units
 from app.case import Case
 from app.errors import ScenarioError
+from app.render.furniture import data_credits, wind_function
 from app.scenario import DEFAULT_START, Scenario
 from gis.bloom import BloomStart, read_bloom_phi
 
@@ -38,6 +39,8 @@ __all__ = [
 #: Most solver steps a run may take (at a few milliseconds a step, about an hour): a
 #: duration or max_dt that asks for more would not end in any useful time.
 MAX_RUN_STEPS = 1_000_000
+#: Grid cells a seed's radius needs for its area and drift not to depend on the grid.
+SEED_CELLS = 2
 
 
 def lake_grid(
@@ -246,6 +249,29 @@ def initial_start(
     return phi, bloom
 
 
+def small_seed_notes(scenario: Scenario, domain: solver.Domain) -> list[str]:
+    """Return a note naming the seeds whose radius the grid does not resolve (or none).
+
+    A disc narrower than :data:`SEED_CELLS` cells across its radius starts with an area
+    and a shape that depend on where it falls on the grid, and drifts with them.
+    """
+    h = max(domain.spacing)
+    small = [(k, s.radius) for k, s in enumerate(scenario.seeds, start=1)
+             if s.radius < SEED_CELLS * h]
+    if not small:
+        return []
+    names = ", ".join(str(k) for k, _ in small)
+    least = min(r for _, r in small)
+    enough = int(np.ceil(max(domain.shape) * SEED_CELLS * h / least))
+    return [
+        f"seed{'s' if len(small) > 1 else ''} {names} (radius from "
+        f"{units.format_length(least)}) {'are' if len(small) > 1 else 'is'} under "
+        f"{SEED_CELLS} grid cells of {units.format_length(h)}: the grid does not resolve "
+        f"{'them' if len(small) > 1 else 'it'}, so areas and drift are rough; use --cells "
+        f"{enough} or more"
+    ]
+
+
 def auto_seed(domain: solver.Domain) -> tuple[float, float, float]:
     """Return one patch where the water is farthest from any shore.
 
@@ -421,41 +447,92 @@ def make_drift(
     """
     spec = scenario.drift
     notes = [] if notes is None else notes
-    if spec.kind == "constant":
+    parts = [_drift_part(kind, scenario, domain, projection, start, notes) for kind in spec.kinds]
+    if not parts:
+        return 0.0, 0.0
+    if len(parts) == 1:
+        return parts[0]
+    if not any(callable(part) for part in parts):  # steady: one pair
+        return sum(p[0] for p in parts), sum(p[1] for p in parts)
+    return forcing.CombinedDrift(parts)
+
+
+def _drift_part(
+    kind: str,
+    scenario: Scenario,
+    domain: solver.Domain,
+    projection: gis.Projection,
+    start: datetime,
+    notes: list[str],
+) -> forcing.DriftArg:
+    """Return the drift of one form of the ``drift`` section (see :func:`make_drift`)."""
+    spec = scenario.drift
+    if kind == "constant":
         ux, uy = forcing.towards_vector(spec.speed, spec.towards)
         return float(ux), float(uy)
-    if spec.kind == "wind":
-        ux, uy = forcing.wind_drift(spec.wind_speed, spec.wind_from, spec.wind_factor)
+    if kind == "wind":
+        ux, uy = forcing.wind_drift(spec.wind_speed, spec.wind_from, spec.wind_factor,
+                                    spec.wind_deflection)
         return float(ux), float(uy)
-    if spec.kind == "station":
+    if kind == "station":
         series = forcing.read_station_csv(spec.station, speed_unit=spec.speed_unit or "m/s")
-        drift = forcing.StationDrift(series, start, spec.wind_factor)
+        drift = forcing.StationDrift(series, start, spec.wind_factor, spec.wind_deflection)
         shown = [series.times[0].isoformat(), series.times[-1].isoformat()]
         note = forcing.check_times(drift.t, scenario.duration, f"{spec.station}", shown)
         notes.extend([*series.notes, *([note] if note else [])])
         return drift
-    if spec.kind == "field":
-        field = forcing.read_lonlat_grid(spec.field)
-        if not {"u", "v"} <= set(field.values):
-            raise ScenarioError(f"{spec.field}: a drift field holds arrays 'u' and 'v' (m/s)")
-        scale = spec.field_factor * units.unit_factor(
-            spec.speed_unit or "m/s", "speed", name="drift.speed_unit"
-        )
-        for key in ("u", "v"):
-            forcing.check_speeds(field, key, scale, units.MAX_DRIFT_SPEED, "drift")
-        if field.time_s is not None and field.time_s.size > 1:
-            shown = [f"{field.time_s[0]:g} s", f"{field.time_s[-1]:g} s after the start"]
-            note = forcing.check_times(field.time_s, scenario.duration, f"{spec.field}", shown)
-            notes.extend([note] if note else [])
-        lon, lat = grid_lonlat(domain, projection)
-        (ux, found), (uy, _) = (
-            forcing.sample_on_lake(field, key, lon, lat, ~domain.solid, assumed="no drift")
-            for key in ("u", "v")
-        )
-        notes.extend(found)
-        drift = forcing.GriddedDrift(scale * ux, scale * uy, field.time_s)
-        return drift.steady if drift.steady is not None else drift
-    return 0.0, 0.0
+    if kind == "field" and spec.field.suffix.lower() != ".nc":
+        return _npz_drift(scenario, domain, projection, notes)
+    wind = kind == "wind_field"
+    lon, lat = grid_lonlat(domain, projection)
+    field = forcing.read_cf_field(
+        spec.wind_field if wind else spec.field,
+        "wind" if wind else "current",
+        start=start,
+        duration=scenario.duration,
+        box=(float(lon.min()), float(lon.max()), float(lat.min()), float(lat.max())),
+        names=(spec.wind_u, spec.wind_v) if wind else (spec.u, spec.v),
+        level=spec.level,
+        speed_unit=spec.speed_unit,
+        keys=("wind_u", "wind_v") if wind else ("u", "v"),
+    )
+    ux, uy, found = forcing.sample_cf_on_lake(field, lon, lat, ~domain.solid,
+                                              assumed="no wind" if wind else "no current")
+    notes.extend([*field.notes, *found])
+    if wind:
+        ux, uy = forcing.rotate_clockwise(spec.wind_factor * ux, spec.wind_factor * uy,
+                                          spec.wind_deflection)
+    else:
+        ux, uy = spec.field_factor * ux, spec.field_factor * uy
+    drift = forcing.GriddedDrift(ux, uy, field.time_s)
+    return drift.steady if drift.steady is not None else drift
+
+
+def _npz_drift(
+    scenario: Scenario, domain: solver.Domain, projection: gis.Projection, notes: list[str]
+) -> forcing.DriftArg:
+    """Return the drift of a ``.npz`` (or ``.asc``) field on lon/lat."""
+    spec = scenario.drift
+    field = forcing.read_lonlat_grid(spec.field)
+    if not {"u", "v"} <= set(field.values):
+        raise ScenarioError(f"{spec.field}: a drift field holds arrays 'u' and 'v' (m/s)")
+    scale = spec.field_factor * units.unit_factor(
+        spec.speed_unit or "m/s", "speed", name="drift.speed_unit"
+    )
+    for key in ("u", "v"):
+        forcing.check_speeds(field, key, scale, units.MAX_DRIFT_SPEED, "drift")
+    if field.time_s is not None and field.time_s.size > 1:
+        shown = [f"{field.time_s[0]:g} s", f"{field.time_s[-1]:g} s after the start"]
+        note = forcing.check_times(field.time_s, scenario.duration, f"{spec.field}", shown)
+        notes.extend([note] if note else [])
+    lon, lat = grid_lonlat(domain, projection)
+    (ux, found), (uy, _) = (
+        forcing.sample_on_lake(field, key, lon, lat, ~domain.solid, assumed="no drift")
+        for key in ("u", "v")
+    )
+    notes.extend(found)
+    drift = forcing.GriddedDrift(scale * ux, scale * uy, field.time_s)
+    return drift.steady if drift.steady is not None else drift
 
 
 def make_terrain(scenario: Scenario, domain: solver.Domain, projection: gis.Projection):
@@ -501,18 +578,22 @@ def _max_dt(scenario: Scenario, drift: object) -> dict:
     """Half the time between forcing samples, so that a still spell is not stepped over."""
     if scenario.solver.max_dt is not None:
         return {"max_dt": scenario.solver.max_dt}
-    times = None
-    if isinstance(drift, forcing.StationDrift):
-        times = drift.t
-    elif isinstance(drift, forcing.GriddedDrift) and drift.time_s is not None:
-        times = drift.time_s
-    if times is None or len(times) < 2:
-        return {}
-    return {"max_dt": 0.5 * float(np.min(np.diff(times)))}
+    gaps = []
+    for part in drift.parts if isinstance(drift, forcing.CombinedDrift) else (drift,):
+        times = None
+        if isinstance(part, forcing.StationDrift):
+            times = part.t
+        elif isinstance(part, forcing.GriddedDrift) and part.time_s is not None:
+            times = part.time_s
+        if times is not None and len(times) > 1:
+            gaps.append(float(np.min(np.diff(times))))
+    return {"max_dt": 0.5 * min(gaps)} if gaps else {}
 
 
 def _fastest_drift(drift: object) -> float:
     """Return the fastest drift speed (m/s) a drift argument reaches at any time, anywhere."""
+    if isinstance(drift, forcing.CombinedDrift):  # at most the sum of its parts'
+        return sum(_fastest_drift(part) for part in drift.parts)
     if isinstance(drift, forcing.StationDrift | forcing.GriddedDrift):
         return float(np.max(np.hypot(drift.ux, drift.uy), initial=0.0))
     ux, uy = drift
@@ -572,6 +653,7 @@ def build_case(scenario: Scenario) -> Case:
     domain, projection, lake_name = lake_grid(scenario, notes)
     start = start_time(scenario)
     phi0, bloom = initial_start(scenario, domain, projection)
+    notes.extend(small_seed_notes(scenario, domain))
     if bloom is not None:
         notes.append(_cleaning_note(bloom))
     drift = make_drift(scenario, domain, projection, start, notes)
@@ -610,4 +692,6 @@ def build_case(scenario: Scenario) -> Case:
         points=scenario.points,
         shore_segment=scenario.output.shore_segment,
         isochrone_every=scenario.output.isochrone_every,
+        credits=data_credits(scenario),
+        wind=wind_function(scenario, drift),
     )

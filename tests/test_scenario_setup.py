@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 
 import numpy as np
@@ -10,7 +11,7 @@ import pytest
 import solver
 from app import forcing
 from app.errors import ScenarioError
-from app.scenario import parse_scenario
+from app.scenario import default_scenario, parse_scenario
 from app.setup import auto_seed, build_case, initial_phi, lake_grid, make_drift, make_growth
 
 BASE = """
@@ -211,3 +212,14 @@ def test_seed_map_cleaning_is_reported(grid, tmp_path):
     off = initial_start(scenario(extra.replace("300 m", "0 m"), tmp=tmp_path), domain, projection)
     assert off[1].removed_m2 == 0.0  # on a third of a cell: the map area within a few %
     assert off[1].map_area_m2 == pytest.approx(start.map_area_m2, rel=0.03)
+
+
+def test_seeds_the_grid_does_not_resolve_are_noted():
+    base = default_scenario()
+    coarse = build_case(base.replace(grid=dataclasses.replace(base.grid, cells=40)))
+    (note,) = [n for n in coarse.notes if n.startswith("seeds ")]
+    # Taihu is about 76 km across: 1.9 km cells; the 1.2 km seeds need 0.6 km ones
+    assert note.startswith("seeds 1, 2, 3 (radius from 1.2 km) are under 2 grid cells of 1.9")
+    assert note.endswith("use --cells 128 or more")
+    fine = build_case(base.replace(grid=dataclasses.replace(base.grid, cells=150)))
+    assert not [n for n in fine.notes if n.startswith("seed")]

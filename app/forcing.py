@@ -1,4 +1,8 @@
-"""Readers of outside forcing data: wind station series and gridded fields on lon/lat.
+"""Readers of outside forcing data: wind station series and gridded fields.
+
+Gridded fields are CF-NetCDF files read lazily through xarray (currents from a lake model,
+winds from ERA5 or a weather model, on 1-D lon/lat or curvilinear 2-D coordinates), or
+the older NumPy ``.npz`` / ESRI ASCII grids on lon/lat.
 
 Each reader produces what :class:`solver.Simulation` takes: a constant drift pair, an array
 of normal speeds on the grid, or a callable ``drift(t) -> (ux, uy)`` in m/s.
@@ -15,7 +19,7 @@ import re
 import zipfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from datetime import datetime
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -26,18 +30,26 @@ from app import units
 from app.errors import ScenarioError
 
 __all__ = [
+    "CF_NAMES",
     "COMPASS",
+    "CFField",
+    "CombinedDrift",
     "DriftArg",
     "GriddedDrift",
     "LonLatGrid",
     "StationDrift",
     "StationSeries",
-    "read_lonlat_grid",
+    "cf_speed_unit",
     "check_speeds",
     "check_times",
+    "read_cf_field",
+    "read_lonlat_grid",
     "read_station_csv",
+    "rotate_clockwise",
+    "sample_cf_on_lake",
     "sample_lonlat_grid",
     "sample_on_lake",
+    "sample_raster_on_lake",
     "towards_vector",
     "wind_drift",
 ]
@@ -76,7 +88,7 @@ def towards_vector(speed: float | np.ndarray, towards_deg: float | np.ndarray):
     return speed * np.sin(angle), speed * np.cos(angle)
 
 
-def wind_drift(wind_speed, wind_from_deg, factor: float = 0.03):
+def wind_drift(wind_speed, wind_from_deg, factor: float = 0.03, deflection: float = 0.0):
     """Return the surface drift (east, north) that a wind causes.
 
     Parameters
@@ -87,6 +99,8 @@ def wind_drift(wind_speed, wind_from_deg, factor: float = 0.03):
         Direction the wind blows from, degrees clockwise from north.
     factor : float, optional
         Drift speed as a fraction of the wind speed (about 3 % for floating material).
+    deflection : float, optional
+        Angle of the drift to the right of the wind's direction, degrees.
 
     Returns
     -------
@@ -95,7 +109,7 @@ def wind_drift(wind_speed, wind_from_deg, factor: float = 0.03):
     """
     return towards_vector(
         factor * np.asarray(wind_speed, dtype=float),
-        np.asarray(wind_from_deg, dtype=float) + 180.0,
+        np.asarray(wind_from_deg, dtype=float) + 180.0 + deflection,
     )
 
 
@@ -342,12 +356,16 @@ class StationDrift:
         Simulated clock at t = 0.
     factor : float, optional
         Drift speed as a fraction of the wind speed.
+    deflection : float, optional
+        Angle of the drift to the right of the wind's direction, degrees.
     """
 
-    def __init__(self, series: StationSeries, start: datetime, factor: float = 0.03) -> None:
+    def __init__(
+        self, series: StationSeries, start: datetime, factor: float = 0.03, deflection: float = 0.0
+    ) -> None:
         self.series = series
         self.t = _seconds_since(series.times, start)
-        self.ux, self.uy = wind_drift(series.speed, series.direction, factor)
+        self.ux, self.uy = wind_drift(series.speed, series.direction, factor, deflection)
 
     def __call__(self, t: float) -> tuple[float, float]:
         """Return the drift (ux, uy) in m/s at ``t`` seconds."""
@@ -521,8 +539,9 @@ def sample_lonlat_grid(
         valid = np.isfinite(layer)
         weight = interpolate(valid.astype(float))
         with np.errstate(invalid="ignore", divide="ignore"):
-            out.append(np.where(weight > 1e-9,
-                                interpolate(np.where(valid, layer, 0.0)) / weight, fill))
+            out.append(
+                np.where(weight > 1e-9, interpolate(np.where(valid, layer, 0.0)) / weight, fill)
+            )
     out = np.stack(out).reshape(len(layers), *np.shape(lon))
     return out if values.ndim == 3 else out[0]
 
@@ -613,29 +632,118 @@ def sample_on_lake(
     inside = (wlon >= grid.lon[0]) & (wlon <= grid.lon[-1])
     inside &= (wlat >= grid.lat[0]) & (wlat <= grid.lat[-1])
     span = f"lon {grid.lon[0]:g} to {grid.lon[-1]:g}, lat {grid.lat[0]:g} to {grid.lat[-1]:g}"
+    _refuse_outside(grid.path, inside, span, wlon, wlat)
+    values = sample_lonlat_grid(grid, key, lon, lat, fill=np.nan)
+    return _on_lake(grid.path, key, values, water, inside, span, assumed)
+
+
+def sample_raster_on_lake(
+    path: Path,
+    lon: np.ndarray,
+    lat: np.ndarray,
+    water: np.ndarray,
+    *,
+    scale: float,
+    limit: float,
+    what: str,
+    assumed: str,
+) -> tuple[np.ndarray, tuple[str, ...]]:
+    """Sample a one-band georeferenced raster (GeoTIFF, any CRS) on the lake.
+
+    The raster is read with rasterio (:func:`gis.read_dem`: rotation, nodata and masks
+    honoured) and interpolated bilinearly over its nodes with data.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The raster.
+    lon, lat : numpy.ndarray
+        The lake grid's points, (ny, nx).
+    water : numpy.ndarray of bool
+        Which of them are water.
+    scale : float
+        m/s per unit of the raster's values.
+    limit : float
+        The fastest physical speed, m/s.
+    what : str
+        What the values are ("growth"), for messages.
+    assumed : str
+        What stands where the raster has no data or does not reach ("growth 0").
+
+    Returns
+    -------
+    values : numpy.ndarray
+        (ny, nx) in the raster's unit, 0 where there is no data.
+    notes : tuple of str
+        Where the raster covers only part of the lake, or has no data over part of it.
+
+    Raises
+    ------
+    ScenarioError
+        When the raster cannot be read, misses the lake, has no data on it, or holds a
+        value beyond ``limit``.
+    """
+    import dataclasses
+
+    import pyproj
+
+    try:
+        raster = gis.read_dem(path)
+    except gis.GISError as error:
+        raise ScenarioError(str(error)) from None
+    bad = np.argwhere(np.abs(raster.values * scale) > limit)  # NaN (no data) compares False
+    if bad.size:
+        j, i = (int(n) for n in bad[0])
+        raise ScenarioError(
+            f"{path}: the value {raster.values[j, i]:g} (row {raster.values.shape[0] - 1 - j}, "
+            f"column {i}) is a {what} of {abs(raster.values[j, i]) * scale:g} m/s, beyond any "
+            f"({limit:g} m/s); check the unit, or mark missing data with the nodata value"
+        )
+    x, y = pyproj.Transformer.from_crs(4326, raster.crs, always_xy=True).transform(lon, lat)
+    reach = dataclasses.replace(raster, values=np.ones_like(raster.values))
+    inside = np.isfinite(reach.sample(x, y))[water]
+    span = f"{raster.values.shape[1]} x {raster.values.shape[0]} nodes in {raster.crs.name}"
+    _refuse_outside(path, inside, span, lon[water], lat[water])
+    beyond = f"{assumed} is assumed beyond it"
+    return _on_lake(path, "the raster", raster.sample(x, y), water, inside, span, assumed, beyond)
+
+
+def _refuse_outside(path, inside: np.ndarray, span: str, wlon, wlat) -> None:
+    """Refuse forcing none of whose points lies over the lake's water."""
     if not inside.any():
         raise ScenarioError(
-            f"{grid.path}: the grid ({span}) does not overlap the lake (lon "
+            f"{path}: the grid ({span}) does not overlap the lake (lon "
             f"{wlon.min():.4g} to {wlon.max():.4g}, lat {wlat.min():.4g} to {wlat.max():.4g}); "
             "check its lon and lat"
         )
-    values = sample_lonlat_grid(grid, key, lon, lat, fill=np.nan)
-    layers = values.reshape(-1, *lon.shape)[:, water]
+
+
+def _on_lake(
+    path,
+    key: str,
+    values: np.ndarray,
+    water: np.ndarray,
+    inside: np.ndarray,
+    span: str,
+    assumed: str,
+    beyond: str = "beyond it the nearest edge value is held",
+) -> tuple[np.ndarray, tuple[str, ...]]:
+    """Return the values with 0 where there is no data, and notes on what is missed."""
+    layers = values.reshape(-1, *water.shape)[:, water]
     missing = ~np.isfinite(layers).any(axis=0)
     if missing.all():
         raise ScenarioError(
-            f"{grid.path}: {key} has no data (NaN or NODATA) anywhere on the lake's water; "
+            f"{path}: {key} has no data (NaN or NODATA) anywhere on the lake's water; "
             "check the file"
         )
     notes = []
     if not inside.all():
         notes.append(
-            f"{grid.path} ({span}) covers {100 * inside.mean():.0f}% of the lake's water; "
-            "beyond it the nearest edge value is held"
+            f"{path} ({span}) covers {100 * inside.mean():.0f}% of the lake's water; {beyond}"
         )
     if missing.any():
         notes.append(
-            f"{grid.path}: {key} has no data over {100 * missing.mean():.0f}% of the lake's "
+            f"{path}: {key} has no data over {100 * missing.mean():.0f}% of the lake's "
             f"water; {assumed} is assumed there"
         )
     return np.where(np.isfinite(values), values, 0.0), tuple(notes)
@@ -683,3 +791,551 @@ class GriddedDrift:
 
 #: What a drift argument of :class:`solver.Simulation` can be.
 DriftArg = tuple[float, float] | tuple[np.ndarray, np.ndarray] | Callable[[float], tuple]
+
+
+# -- CF-NetCDF fields (xarray) -------------------------------------------------------------
+
+#: CF standard names and common variable names of the east and north components.
+CF_NAMES = {
+    "current": (
+        ("eastward_sea_water_velocity", "surface_eastward_sea_water_velocity"),
+        ("northward_sea_water_velocity", "surface_northward_sea_water_velocity"),
+        ("uo", "u", "water_u", "ucur", "u_surface"),
+        ("vo", "v", "water_v", "vcur", "v_surface"),
+    ),
+    "wind": (
+        ("eastward_wind",),
+        ("northward_wind",),
+        ("u10", "uwnd", "u10m", "u"),
+        ("v10", "vwnd", "v10m", "v"),
+    ),
+}
+_LON = ("longitude", "lon", "nav_lon", "lon_rho", "xlong", "x_lon")
+_LAT = ("latitude", "lat", "nav_lat", "lat_rho", "xlat", "y_lat")
+_LEVEL = ("depth", "level", "lev", "z", "deptht", "height", "sigma", "siglay", "layer")
+
+
+@dataclass(frozen=True)
+class CFField:
+    """East and north components read from a CF-NetCDF file, cut to the lake and the run.
+
+    Attributes
+    ----------
+    lon, lat : numpy.ndarray
+        Source coordinates in degrees: 1-D (nx,) and (ny,) increasing, or both 2-D (ny, nx)
+        for a curvilinear grid (one row, (1, n), for the nodes of an unstructured mesh).
+    u, v : numpy.ndarray
+        Components in m/s, (nt, ny, nx); NaN where the file masks them.
+    time_s : numpy.ndarray or None
+        Seconds since the run's start of each layer (None for a field without time).
+    names : tuple of str
+        The file's variable names of u and v.
+    path : pathlib.Path
+        The file.
+    notes : tuple of str
+        What reading assumed (a unit not given).
+    """
+
+    lon: np.ndarray
+    lat: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    time_s: np.ndarray | None
+    names: tuple[str, str]
+    path: Path
+    notes: tuple[str, ...] = ()
+
+
+def _find_variable(
+    dataset,
+    path: Path,
+    what: str,
+    given: str | None,
+    standard: Sequence[str],
+    common: Sequence[str],
+    key: str,
+):
+    """Return the name of the variable named ``given``, or found by standard_name or name."""
+    if given is not None:
+        if given not in dataset.data_vars:
+            raise ScenarioError(
+                f"{path}: no variable {given!r} (drift.{key}); the file holds "
+                f"{', '.join(map(str, dataset.data_vars)) or 'no variables'}"
+            )
+        return given
+    for name, var in dataset.data_vars.items():
+        if var.attrs.get("standard_name") in standard:
+            return name
+    lower = {str(name).lower(): name for name in dataset.data_vars}
+    for name in common:
+        if name in lower:
+            return lower[name]
+    raise ScenarioError(
+        f"{path}: no {what} variable (standard_name {' or '.join(standard)}, or named "
+        f"{', '.join(common)}); name it with drift.{key} (the file holds "
+        f"{', '.join(map(str, dataset.data_vars)) or 'no variables'})"
+    )
+
+
+def cf_speed_unit(text: str) -> str:
+    """Return a CF unit string ("m s-1", "cm s**-1", "knots") in :mod:`app.units`' form.
+
+    Parameters
+    ----------
+    text : str
+        The ``units`` attribute.
+
+    Returns
+    -------
+    str
+        Such as "m/s" or "cm/s", for :func:`app.units.unit_factor`.
+    """
+    unit = re.sub(r"\s+", " ", text.strip().lower().replace("**", "").replace("^", ""))
+    match = re.fullmatch(r"([a-z]+) ?([a-z]+)-1", unit)
+    return f"{match.group(1)}/{match.group(2)}" if match else unit
+
+
+def _coordinate(dataset, var, names: Sequence[str], standard: str, path: Path):
+    """Return the lon or lat coordinate of ``var``: by standard_name, units or name."""
+    candidates = [dataset[c] for c in (*var.coords, *var.dims) if c in dataset.variables]
+    candidates += [dataset[c] for c in dataset.coords if c not in var.coords]
+    unit = "degrees_east" if standard == "longitude" else "degrees_north"
+    for test in (
+        lambda c: c.attrs.get("standard_name") == standard,
+        lambda c: c.attrs.get("units", "").lower() in (unit, unit.replace("_", "")),
+        lambda c: str(c.name).lower() in names,
+    ):
+        for c in candidates:
+            if test(c) and set(c.dims) <= set(var.dims) and c.ndim in (1, 2):
+                return c
+    raise ScenarioError(
+        f"{path}: {var.name} has no {standard} coordinate (standard_name {standard!r} or "
+        f"units {unit!r}); the file must give lon and lat in degrees"
+    )
+
+
+def _seconds_from(values: np.ndarray, start: datetime) -> np.ndarray:
+    """Seconds since ``start`` of decoded CF times (numpy datetime64 or cftime objects).
+
+    CF times without a zone are UTC; a ``start`` without a zone is taken to be UTC too.
+    """
+    if start.tzinfo is not None:
+        start = start.astimezone(UTC).replace(tzinfo=None)
+    if np.issubdtype(values.dtype, np.datetime64):
+        return (values - np.datetime64(start, "ns")) / np.timedelta64(1, "s")
+    return np.array(
+        [
+            (when - type(when)(*start.timetuple()[:6], calendar=when.calendar)).total_seconds()
+            for when in values.ravel()
+        ],
+        dtype=float,
+    )
+
+
+def _is_time_axis(coordinate) -> bool:
+    """Return whether a coordinate says it is time (CF standard_name, axis or name)."""
+    attrs = coordinate.attrs
+    return (
+        attrs.get("standard_name") == "time"
+        or attrs.get("axis") == "T"
+        or str(coordinate.name).lower() in ("time", "valid_time", "ocean_time", "t")
+    )
+
+
+def _shown_time(value) -> str:
+    """Return a decoded CF time as ISO text."""
+    if isinstance(value, np.datetime64):
+        return str(np.datetime_as_string(value, unit="s"))
+    return value.isoformat()
+
+
+def _axis_keep(axis: np.ndarray, lo: float, hi: float) -> slice:
+    """Return the index range of a monotonic axis over [lo, hi], and one point beyond."""
+    below, above = axis < lo, axis > hi
+    keep = ~below & ~above
+    if below.any():
+        keep[int(np.argmax(np.where(below, axis, -np.inf)))] = True
+    if above.any():
+        keep[int(np.argmin(np.where(above, axis, np.inf)))] = True
+    index = np.flatnonzero(keep)
+    return slice(int(index.min()), int(index.max()) + 1)
+
+
+def _outside(lon: np.ndarray, lat: np.ndarray, box: tuple[float, ...], path: Path):
+    """Return the error for a grid that does not overlap the lake's box."""
+    return ScenarioError(
+        f"{path}: the grid (lon {np.nanmin(lon):g} to {np.nanmax(lon):g}, lat "
+        f"{np.nanmin(lat):g} to {np.nanmax(lat):g}) does not overlap the lake (lon "
+        f"{box[0]:.4g} to {box[1]:.4g}, lat {box[2]:.4g} to {box[3]:.4g}); check its lon "
+        "and lat"
+    )
+
+
+def _near_box(lon: np.ndarray, lat: np.ndarray, box: tuple[float, ...], path: Path):
+    """Return the indices of a mesh's nodes near the box (half its size around it)."""
+    pad = max(box[1] - box[0], box[3] - box[2], 0.05)
+    near = (lon >= box[0] - pad) & (lon <= box[1] + pad)
+    near &= (lat >= box[2] - pad) & (lat <= box[3] + pad)
+    if near.sum() < 3:
+        raise _outside(lon, lat, box, path)
+    return np.flatnonzero(near)
+
+
+def _box_2d(lon: np.ndarray, lat: np.ndarray, box: tuple[float, ...], path: Path):
+    """Row and column ranges of a curvilinear grid's points near the box (a cell's margin)."""
+    cell = max(
+        float(np.nanmax(np.hypot(*(np.diff(c, axis=a) for c in (lon, lat))))) for a in (0, 1)
+    )
+    lo_lon, hi_lon, lo_lat, hi_lat = box
+    near = (lon >= lo_lon - cell) & (lon <= hi_lon + cell)
+    near &= (lat >= lo_lat - cell) & (lat <= hi_lat + cell)
+    if not near.any():
+        raise _outside(lon, lat, box, path)
+    rows, cols = np.flatnonzero(near.any(axis=1)), np.flatnonzero(near.any(axis=0))
+    return (
+        slice(max(int(rows.min()) - 1, 0), int(rows.max()) + 2),
+        slice(max(int(cols.min()) - 1, 0), int(cols.max()) + 2),
+    )
+
+
+def read_cf_field(
+    path: str | Path,
+    kind: str,
+    *,
+    start: datetime,
+    duration: float,
+    box: tuple[float, float, float, float],
+    names: tuple[str | None, str | None] = (None, None),
+    level: int | None = None,
+    speed_unit: str | None = None,
+    keys: tuple[str, str] = ("u", "v"),
+) -> CFField:
+    """Read the east and north components of a CF-NetCDF field over the lake and the run.
+
+    The file is opened lazily (xarray, netCDF4 engine): only the lake's box (with one
+    source cell around it) and the run's period (with the samples either side) are loaded.
+    Variables are found by CF ``standard_name``, else by common names (:data:`CF_NAMES`),
+    unless ``names`` gives them; the unit comes from their ``units`` attribute (m s-1,
+    cm s-1, knots, ...); times are decoded by xarray (CF calendars), CF times being UTC.
+    Coordinates may be 1-D lon and lat axes, 2-D curvilinear lon/lat, or 1-D lon/lat on one
+    dimension (an unstructured mesh's nodes, as FVCOM writes them).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The ``.nc`` file.
+    kind : {"current", "wind"}
+        Which variables to look for, and the speed limit (:data:`app.units.MAX_DRIFT_SPEED`
+        or :data:`app.units.MAX_WIND_SPEED`).
+    start : datetime
+        The run's time 0.
+    duration : float
+        The run's length in seconds.
+    box : tuple of float
+        (lon_min, lon_max, lat_min, lat_max) of the lake grid.
+    names : pair of str or None, optional
+        The variables' names, when given in the scenario.
+    level : int, optional
+        Index along a depth or level axis; needed when there are several levels.
+    speed_unit : str, optional
+        The unit of variables without a ``units`` attribute (default m/s, noted).
+    keys : pair of str, optional
+        The scenario keys that name the variables, for messages.
+
+    Returns
+    -------
+    CFField
+        Components in m/s, cut to the box and the period.
+
+    Raises
+    ------
+    ScenarioError
+        When the file is missing or unreadable, a variable, coordinate or level is missing
+        or ambiguous, its unit is not a speed, its times miss the run, its grid misses the
+        lake, or a value is beyond any current or wind.
+    """
+    import xarray as xr
+
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"NetCDF file {str(path)!r} not found")
+    try:
+        dataset = xr.open_dataset(path, engine="netcdf4")
+    except (OSError, ValueError, TypeError, KeyError) as error:
+        raise ScenarioError(
+            f"cannot read NetCDF file {str(path)!r}: {error}; give a CF-NetCDF file"
+        ) from None
+    with dataset:
+        east_std, north_std, east, north = CF_NAMES[kind]
+        uname = _find_variable(
+            dataset, path, f"eastward {kind}", names[0], east_std, east, keys[0]
+        )
+        vname = _find_variable(
+            dataset, path, f"northward {kind}", names[1], north_std, north, keys[1]
+        )
+        uvar, vvar = dataset[uname], dataset[vname]
+        if uvar.dims != vvar.dims:
+            raise ScenarioError(
+                f"{path}: {uname} has dimensions {uvar.dims}, {vname} {vvar.dims}; they "
+                "must be on the same grid"
+            )
+        lon = _coordinate(dataset, uvar, _LON, "longitude", path)
+        lat = _coordinate(dataset, uvar, _LAT, "latitude", path)
+        index, time_s, time_notes = {}, None, ()
+        for dim in uvar.dims:
+            if dim in lon.dims or dim in lat.dims:
+                continue
+            values = dataset[dim].values if dim in dataset.variables else None
+            if values is not None and (
+                np.issubdtype(values.dtype, np.datetime64) or values.dtype == object
+            ):
+                time_s = _seconds_from(values, start)
+                if time_s.size > 1 and (np.diff(time_s) <= 0).any():
+                    raise ScenarioError(f"{path}: the times along {dim!r} must increase")
+                shown = (_shown_time(values[0]), _shown_time(values[-1]))
+                note = check_times(time_s, duration, str(path), shown)
+                time_notes = (note,) if note else ()
+                k0 = int(np.searchsorted(time_s, 0.0, side="right")) - 1
+                k1 = int(np.searchsorted(time_s, duration, side="left"))
+                pick = slice(max(k0, 0), min(k1, time_s.size - 1) + 1)
+                index[dim], time_s = pick, time_s[pick]
+            elif values is not None and _is_time_axis(dataset[dim]):
+                raise ScenarioError(
+                    f"{path}: the times along {dim!r} are not CF times (units "
+                    f"{dataset[dim].attrs.get('units', 'none')!r}); give them units such as "
+                    "'hours since 2021-05-30 00:00:00'"
+                )
+            elif uvar.sizes[dim] == 1:
+                index[dim] = 0
+            elif level is None:
+                raise ScenarioError(
+                    f"{path}: {uname} has {uvar.sizes[dim]} levels along {dim!r}; choose "
+                    "one with drift.level (0 is the first)"
+                )
+            elif level >= uvar.sizes[dim]:
+                raise ScenarioError(
+                    f"{path}: drift.level = {level}, but {dim!r} has {uvar.sizes[dim]} "
+                    f"levels (0 to {uvar.sizes[dim] - 1})"
+                )
+            else:
+                index[dim] = level
+        lon_v, lat_v = np.asarray(lon.values, float), np.asarray(lat.values, float)
+        wrap = np.nanmax(lon_v) > 180.0
+        lo_lon, hi_lon = (np.mod(box[0], 360.0), np.mod(box[1], 360.0)) if wrap else box[:2]
+        lo_lon, hi_lon = min(lo_lon, hi_lon), max(lo_lon, hi_lon)
+        mesh = lon.ndim == 1 and lon.dims == lat.dims  # an unstructured mesh's nodes
+        if mesh:
+            near = _near_box(lon_v, lat_v, (lo_lon, hi_lon, *box[2:]), path)
+            index[lon.dims[0]] = near
+            lon_v, lat_v = lon_v[near][None], lat_v[near][None]
+            order = lon.dims
+        elif lon.ndim == 1 and lat.ndim == 1:
+            index[lon.dims[0]] = _axis_keep(lon_v, lo_lon, hi_lon)
+            index[lat.dims[0]] = _axis_keep(lat_v, box[2], box[3])
+            lon_v, lat_v = lon_v[index[lon.dims[0]]], lat_v[index[lat.dims[0]]]
+            order = (lat.dims[0], lon.dims[0])
+        else:
+            if lon.dims != lat.dims or lon.ndim != 2:
+                raise ScenarioError(
+                    f"{path}: lon {lon.dims} and lat {lat.dims} must both be 1-D or both "
+                    "2-D on the same dimensions"
+                )
+            rows, cols = _box_2d(lon_v, lat_v, (lo_lon, hi_lon, *box[2:]), path)
+            index.update({lon.dims[0]: rows, lon.dims[1]: cols})
+            lon_v, lat_v = lon_v[rows, cols], lat_v[rows, cols]
+            order = lon.dims
+        dims = [d for d in uvar.dims if d not in order and not np.isscalar(index.get(d, 0))]
+        try:
+            u, v = (
+                np.asarray(var.isel(index).transpose(*dims, *order).values, dtype=float)
+                for var in (uvar, vvar)
+            )
+        except (OSError, RuntimeError, ValueError) as error:
+            raise ScenarioError(f"{path}: cannot read {uname} and {vname}: {error}") from None
+        units_attr = [var.attrs.get("units") for var in (uvar, vvar)]
+    notes = list(time_notes)
+    factors = []
+    for name, unit in zip((uname, vname), units_attr, strict=True):
+        if unit is None:
+            notes.append(
+                f"{path}: {name} has no units attribute; taken to be in {speed_unit or 'm/s'}"
+            )
+        factors.append(
+            units.unit_factor(
+                cf_speed_unit(unit or speed_unit or "m/s"), "speed", name=f"{path}: {name} units"
+            )
+        )
+    if mesh:  # one row of points
+        u, v = u[..., None, :], v[..., None, :]
+    u, v = (a[None] if a.ndim == 2 else a for a in (u, v))
+    if lon_v.ndim == 1:
+        if lon_v.size > 1 and lon_v[0] > lon_v[-1]:
+            lon_v, u, v = lon_v[::-1], u[..., ::-1], v[..., ::-1]
+        if lat_v.size > 1 and lat_v[0] > lat_v[-1]:
+            lat_v, u, v = lat_v[::-1], u[..., ::-1, :], v[..., ::-1, :]
+    limit = units.MAX_DRIFT_SPEED if kind == "current" else units.MAX_WIND_SPEED
+    for name, values, factor, unit in zip(
+        (uname, vname), (u, v), factors, units_attr, strict=True
+    ):
+        bad = np.argwhere(np.abs(values * factor) > limit)  # NaN (masked) is not checked
+        if bad.size:
+            k, j, i = (int(n) for n in bad[0])
+            where = (lon_v[i], lat_v[j]) if lon_v.ndim == 1 else (lon_v[j, i], lat_v[j, i])
+            when = "" if time_s is None else f" at {time_s[k]:g} s after the start"
+            raise ScenarioError(
+                f"{path}: {name} = {values[k, j, i]:g} {unit or speed_unit or 'm/s'} (lon "
+                f"{where[0]:g}, lat {where[1]:g}{when}) is a {kind} of "
+                f"{abs(values[k, j, i]) * factor:g} m/s, beyond any ({limit:g} m/s); check "
+                "its units attribute, or mark missing data with _FillValue"
+            )
+    return CFField(
+        lon_v, lat_v, factors[0] * u, factors[1] * v, time_s, (uname, vname), path, tuple(notes)
+    )
+
+
+def _curvilinear(field: CFField, lon: np.ndarray, lat: np.ndarray, water: np.ndarray):
+    """Linear interpolation from a curvilinear grid's points to the lake's water points.
+
+    The grid's points are triangulated (Delaunay, in degrees with longitude scaled by the
+    cosine of the latitude); a lake point takes the linear mix of its triangle's corners
+    that have data, so masked cells stay missing and no value is carried across them.
+    Points outside the grid take the nearest grid point's value.
+    """
+    from scipy.spatial import Delaunay, QhullError, cKDTree
+
+    lat0 = float(np.mean(lat[water]))
+    scale = np.cos(np.radians(lat0))
+    ok = np.isfinite(field.lon) & np.isfinite(field.lat)
+    source = np.column_stack([field.lon[ok] * scale, field.lat[ok]])
+    target = np.column_stack([lon[water] * scale, lat[water]])
+    try:
+        triangles = Delaunay(source)
+    except (QhullError, ValueError):
+        raise ScenarioError(
+            f"{field.path}: the grid's points near the lake do not span an area (fewer than 3, "
+            "or all in a line); check its lon and lat"
+        ) from None
+    simplex = triangles.find_simplex(target)
+    inside = simplex >= 0
+    affine = triangles.transform[simplex]
+    b = np.einsum("nij,nj->ni", affine[:, :2], target - affine[:, 2])
+    weights = np.column_stack([b, 1.0 - b.sum(axis=1)])
+    corners = triangles.simplices[simplex]
+    nearest = cKDTree(source).query(target)[1]
+    out = []
+    for values in (field.u, field.v):
+        layers = np.full((len(values), *lon.shape), np.nan)
+        for k, layer in enumerate(values):
+            at = layer[ok]
+            mixed = at[corners]
+            valid = np.isfinite(mixed)
+            total = (weights * valid).sum(axis=1)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                linear = (weights * np.where(valid, mixed, 0.0)).sum(axis=1) / total
+            layers[k][water] = np.where(
+                inside, np.where(total > 1e-9, linear, np.nan), at[nearest]
+            )
+        out.append(layers)
+    return out, inside
+
+
+def sample_cf_on_lake(
+    field: CFField, lon: np.ndarray, lat: np.ndarray, water: np.ndarray, *, assumed: str
+) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+    """Put a CF field on the lake grid, refusing one that misses it; note what is assumed.
+
+    A field on 1-D lon/lat is interpolated bilinearly as :func:`sample_on_lake` does; a
+    curvilinear one or a mesh linearly on the triangles of its points. Either way only
+    source points with data count, so masked cells stay missing: where none of a lake
+    point's neighbours has data, ``assumed`` (0) stands, with a note.
+
+    Parameters
+    ----------
+    field : CFField
+        The field.
+    lon, lat : numpy.ndarray
+        The lake grid's points, (ny, nx).
+    water : numpy.ndarray of bool
+        Which of them are water.
+    assumed : str
+        What stands where the field has no data ("no drift").
+
+    Returns
+    -------
+    u, v : numpy.ndarray
+        (nt, ny, nx) in m/s, or (ny, nx) for a field without time; 0 where there is no
+        data.
+    notes : tuple of str
+        Where the field covers only part of the lake, or has no data over part of it.
+
+    Raises
+    ------
+    ScenarioError
+        When the field does not overlap the lake's water, or has no data on it at all.
+    """
+    wrap = np.nanmax(field.lon) > 180.0
+    lon = np.mod(lon, 360.0) if wrap else lon
+    wlon, wlat = lon[water], lat[water]
+    span = (
+        f"lon {np.nanmin(field.lon):g} to {np.nanmax(field.lon):g}, lat "
+        f"{np.nanmin(field.lat):g} to {np.nanmax(field.lat):g}"
+    )
+    if field.lon.ndim == 1:
+        grid = LonLatGrid(
+            field.lon,
+            field.lat,
+            dict(zip(field.names, (field.u, field.v), strict=True)),
+            field.time_s,
+            field.path,
+        )
+        if field.lon.size < 2 or field.lat.size < 2:
+            raise ScenarioError(
+                f"{field.path}: the grid has {field.lon.size} x {field.lat.size} points over "
+                "the lake; a field needs 2 or more of each around it"
+            )
+        (u, found), (v, _) = (
+            sample_on_lake(grid, key, lon, lat, water, assumed=assumed) for key in field.names
+        )
+    else:
+        (u, v), inside = _curvilinear(field, lon, lat, water)
+        _refuse_outside(field.path, inside, span, wlon, wlat)
+        u, found = _on_lake(field.path, field.names[0], u, water, inside, span, assumed)
+        v, _ = _on_lake(field.path, field.names[1], v, water, inside, span, assumed)
+    return (u[0], v[0], found) if field.time_s is None else (u, v, found)
+
+
+def rotate_clockwise(ux, uy, degrees: float):
+    """Return a vector (east, north) turned clockwise (to the right) by ``degrees``.
+
+    Parameters
+    ----------
+    ux, uy : float or numpy.ndarray
+        East and north components.
+    degrees : float
+        Angle, clockwise positive.
+
+    Returns
+    -------
+    tuple
+        The turned (ux, uy).
+    """
+    a = np.radians(degrees)
+    return ux * np.cos(a) + uy * np.sin(a), -ux * np.sin(a) + uy * np.cos(a)
+
+
+class CombinedDrift:
+    """The sum of drifts (a current and a wind), as a callable ``drift(t) -> (ux, uy)``.
+
+    Parameters
+    ----------
+    parts : sequence
+        Each a pair (ux, uy) or a callable ``drift(t) -> (ux, uy)``.
+    """
+
+    def __init__(self, parts: Sequence[DriftArg]) -> None:
+        self.parts = tuple(parts)
+
+    def __call__(self, t: float):
+        """Return the summed drift (ux, uy) in m/s at ``t`` seconds."""
+        pairs = [part(t) if callable(part) else part for part in self.parts]
+        return sum(p[0] for p in pairs), sum(p[1] for p in pairs)

@@ -298,8 +298,9 @@ def _map_start(
 ) -> BloomStart:
     """Return the cleaned observed bloom map's signed distance on the grid (and its areas)."""
     spec = scenario.seed_map
-    if not spec.file.is_file():
-        raise ScenarioError(f"bloom map file {str(spec.file)!r} not found")
+    for path in (spec.file, spec.prior):
+        if path is not None and not path.is_file():
+            raise ScenarioError(f"bloom map file {str(path)!r} not found")
     start = read_bloom_phi(
         spec.file,
         projection,
@@ -312,6 +313,9 @@ def _map_start(
         crs=spec.crs,
         world_file=spec.world_file,
         solid=domain.solid,
+        product=spec.product,
+        valid_range=spec.valid_range,
+        prior=spec.prior,
     )
     if not (start.phi <= 0).any():
         hint = (
@@ -375,6 +379,22 @@ def make_growth(
     spec = scenario.growth
     if spec.raster is None:
         return spec.speed
+    if spec.raster.suffix.lower() in gis.RASTER_SUFFIXES:
+        scale = units.unit_factor(spec.unit or "m/s", "speed", name="growth.unit")
+        lon, lat = grid_lonlat(domain, projection)
+        value, found = forcing.sample_raster_on_lake(
+            spec.raster,
+            lon,
+            lat,
+            ~domain.solid,
+            scale=scale,
+            limit=units.MAX_GROWTH_SPEED,
+            what="growth",
+            assumed="growth 0",
+        )
+        if notes is not None:
+            notes.extend(found)
+        return scale * value
     field = forcing.read_lonlat_grid(spec.raster)
     if "value" not in field.values or field.time_s is not None:
         raise ScenarioError(f"{spec.raster}: a growth raster holds one array, 'value'")
@@ -471,8 +491,9 @@ def _drift_part(
         ux, uy = forcing.towards_vector(spec.speed, spec.towards)
         return float(ux), float(uy)
     if kind == "wind":
-        ux, uy = forcing.wind_drift(spec.wind_speed, spec.wind_from, spec.wind_factor,
-                                    spec.wind_deflection)
+        ux, uy = forcing.wind_drift(
+            spec.wind_speed, spec.wind_from, spec.wind_factor, spec.wind_deflection
+        )
         return float(ux), float(uy)
     if kind == "station":
         series = forcing.read_station_csv(spec.station, speed_unit=spec.speed_unit or "m/s")
@@ -496,12 +517,14 @@ def _drift_part(
         speed_unit=spec.speed_unit,
         keys=("wind_u", "wind_v") if wind else ("u", "v"),
     )
-    ux, uy, found = forcing.sample_cf_on_lake(field, lon, lat, ~domain.solid,
-                                              assumed="no wind" if wind else "no current")
+    ux, uy, found = forcing.sample_cf_on_lake(
+        field, lon, lat, ~domain.solid, assumed="no wind" if wind else "no current"
+    )
     notes.extend([*field.notes, *found])
     if wind:
-        ux, uy = forcing.rotate_clockwise(spec.wind_factor * ux, spec.wind_factor * uy,
-                                          spec.wind_deflection)
+        ux, uy = forcing.rotate_clockwise(
+            spec.wind_factor * ux, spec.wind_factor * uy, spec.wind_deflection
+        )
     else:
         ux, uy = spec.field_factor * ux, spec.field_factor * uy
     drift = forcing.GriddedDrift(ux, uy, field.time_s)
@@ -656,6 +679,16 @@ def build_case(scenario: Scenario) -> Case:
     notes.extend(small_seed_notes(scenario, domain))
     if bloom is not None:
         notes.append(_cleaning_note(bloom))
+        if bloom.cloud_share is not None:
+            fate = (
+                f"filled from {scenario.seed_map.prior}"
+                if bloom.cloud_filled
+                else "left out (no bloom starts there; give seed_map.prior to fill it)"
+            )
+            notes.append(
+                f"seed_map: {scenario.seed_map.file} is clouded over "
+                f"{100 * bloom.cloud_share:.1f}% of the lake's water; {fate}"
+            )
     drift = make_drift(scenario, domain, projection, start, notes)
     settings = {**scenario.solver.kwargs(), **_max_dt(scenario, drift)}
     growth = make_growth(scenario, domain, projection, notes)

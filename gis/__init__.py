@@ -15,6 +15,8 @@ The image path (paper section IV): ``gis.voxelize_image(image, cells)``, or for 
 georeferenced image ``gis.voxelize_geoimage(gis.read_image(path, crs=...), projection,
 solid.shape, spacing, origin)``. Observed blooms: ``gis.read_bloom_map(...)`` -> bool mask.
 Terrain: ``gis.terrain(solid, spacing, origin, projection, dem=...)`` -> pyvista surface.
+Rasters (GeoTIFF and what else GDAL reads, any CRS, rotated, masked) come through rasterio:
+``gis.read_raster(path)``; DEMs, images and bloom maps use it.
 Bad input raises :class:`gis.GISError` (a ``ValueError``) naming the file or value and the fix.
 """
 
@@ -23,6 +25,7 @@ from __future__ import annotations
 from ._dem import DEM, read_dem
 from ._errors import GISError
 from ._gshhg import lake_at
+from ._raster import RASTER_SUFFIXES, Raster, read_raster
 from .bloom import bloom_index, read_bloom_map
 from .image import (
     GeoImage,
@@ -39,6 +42,8 @@ from .terrain import terrain
 
 __all__ = [
     "DEM",
+    "RASTER_SUFFIXES",
+    "Raster",
     "GISError",
     "GeoImage",
     "Outline",
@@ -52,6 +57,7 @@ __all__ = [
     "read_dem",
     "read_image",
     "read_outline",
+    "read_raster",
     "sample_image",
     "segment_water",
     "terrain",

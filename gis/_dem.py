@@ -1,4 +1,4 @@
-"""Digital elevation models: ESRI ASCII grids, SRTM ``.hgt`` tiles and GeoTIFFs."""
+"""Digital elevation models: ESRI ASCII grids, SRTM ``.hgt`` tiles and rasters (rasterio)."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ import pyproj
 from ._checks import check_path
 from ._crs import WGS84, crs_from_prj
 from ._errors import GISError
+from ._raster import RASTER_SUFFIXES, read_raster
 
 __all__ = ["DEM", "HEIGHT_RANGE", "read_dem"]
 
@@ -38,6 +39,10 @@ class DEM:
         The CRS of the nodes (EPSG:4326 for lon/lat).
     source : str
         The file.
+    rotation : tuple of float, optional
+        For a rotated grid, the affine ``(a, b, d, e)`` of a step along a row and a column:
+        node ``[j, i]`` is at ``(x0 + a i + b j, y0 + d i + e j)``; ``dx``, ``dy`` are then
+        the steps' lengths. None for a north-up grid (``a = dx``, ``e = dy``).
     """
 
     values: np.ndarray
@@ -47,6 +52,7 @@ class DEM:
     dy: float
     crs: pyproj.CRS
     source: str = ""
+    rotation: tuple[float, float, float, float] | None = None
 
     def sample(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Bilinear elevation at points in ``crs``, over the valid neighbours only.
@@ -62,8 +68,10 @@ class DEM:
             Metres; NaN off the grid (or at non-finite points) or where all four
             neighbours have no data.
         """
-        fx = (np.asarray(x, float) - self.x0) / self.dx
-        fy = (np.asarray(y, float) - self.y0) / self.dy
+        a, b, d, e = self.rotation or (self.dx, 0.0, 0.0, self.dy)
+        ox, oy = np.asarray(x, float) - self.x0, np.asarray(y, float) - self.y0
+        det = a * e - b * d
+        fx, fy = (e * ox - b * oy) / det, (-d * ox + a * oy) / det
         off = ~(np.isfinite(fx) & np.isfinite(fy))
         fx, fy = np.where(off, -2.0, fx), np.where(off, -2.0, fy)  # off the grid
         ny, nx = self.values.shape
@@ -200,28 +208,32 @@ def _read_hgt(path: Path) -> DEM:
     )
 
 
-def _read_geotiff_dem(path: Path) -> DEM:
-    from ._geotiff import read_geotiff
-
-    pixels, transform, crs, nodata = read_geotiff(path)
-    if pixels.ndim != 2 or transform is None or transform[1] or transform[2]:
+def _read_raster_dem(path: Path) -> DEM:
+    raster = read_raster(path)
+    if raster.pixels.ndim != 2 or raster.transform is None:
         raise GISError(
-            f"{path}: not a one-band, north-up GeoTIFF DEM (needs ModelPixelScale and "
-            "ModelTiepoint tags); convert it to an ESRI ASCII grid"
+            f"{path}: not a one-band georeferenced DEM (it has "
+            f"{1 if raster.pixels.ndim == 2 else raster.pixels.shape[2]} band(s) and "
+            f"{'a' if raster.transform else 'no'} geotransform); export the elevation band "
+            "as a GeoTIFF"
         )
-    values = pixels.astype(np.float64)
-    if nodata is not None:
-        values[values == nodata] = np.nan
-    a, _, _, e, c, f = transform
+    values = raster.pixels.astype(np.float64)
+    if raster.valid is not None:
+        values[~raster.valid] = np.nan
+    # row 0 south: the last file row becomes node row 0
+    a, d, b, e, c, f = raster.transform
     h = values.shape[0]
+    x0, y0 = c + b * (h - 1), f + e * (h - 1)
+    rotation = None if (b, d) == (0, 0) and a > 0 > e else (a, -b, d, -e)
     return DEM(
         values[::-1].copy(),
-        float(c),
-        float(f + e * (h - 1)),
-        float(a),
-        float(-e),
-        crs or WGS84,
+        float(x0),
+        float(y0),
+        float(np.hypot(a, d)),
+        float(np.hypot(b, e)),
+        raster.crs or WGS84,
         str(path),
+        rotation,
     )
 
 
@@ -230,7 +242,8 @@ def read_dem(path: str | PathLike[str]) -> DEM:
 
     ESRI grids are in the CRS of a ``.prj`` beside them, else lon/lat (EPSG:4326); NODATA
     becomes NaN. SRTM tiles are 1 or 3 arc-second lon/lat, -32768 = no data. GeoTIFFs
-    must be one band and north up; their EPSG code and GDAL nodata tag are used. The
+    (and other rasters GDAL reads) are read with rasterio: one band, in any CRS, rotated or
+    not, with nodata values and masks as NaN. The
     values are not range-checked here (the reader serves other grids too);
     :func:`gis.terrain` refuses heights outside :data:`HEIGHT_RANGE`.
 
@@ -261,8 +274,8 @@ def read_dem(path: str | PathLike[str]) -> DEM:
         return _read_hgt(path)
     if suffix in (".asc", ".txt", ".grd"):
         return _read_ascii(path)
-    if suffix in (".tif", ".tiff"):
-        return _read_geotiff_dem(path)
+    if suffix in RASTER_SUFFIXES:
+        return _read_raster_dem(path)
     raise GISError(
         f"{path}: unknown DEM format {suffix!r}; give an ESRI ASCII grid (.asc), an SRTM "
         "tile (.hgt) or a GeoTIFF (.tif)"

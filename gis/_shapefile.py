@@ -1,9 +1,11 @@
-"""ESRI Shapefile reader (pyshp), with the CRS of its ``.prj``."""
+"""ESRI Shapefile reader (pyshp), with the CRS of its ``.prj``; also inside a ``.zip``."""
 
 from __future__ import annotations
 
 import struct
-from pathlib import Path
+import tempfile
+import zipfile
+from pathlib import Path, PurePosixPath
 
 import numpy as np
 import shapefile
@@ -12,7 +14,7 @@ from ._crs import crs_from_prj, parse_crs, to_lonlat
 from ._errors import GISError
 from .outline import Polygon, points_in_ring, ring_area
 
-__all__ = ["read_shapefile"]
+__all__ = ["read_shapefile", "read_zipped_shapefile"]
 
 _POLYGON_TYPES = {shapefile.POLYGON, shapefile.POLYGONZ, shapefile.POLYGONM}
 
@@ -98,3 +100,54 @@ def read_shapefile(path: Path, crs: object = None) -> tuple[list[Polygon], str]:
         for p in polygons
     ]
     return polygons, path.stem
+
+
+def read_zipped_shapefile(path: Path, crs: object = None) -> tuple[list[Polygon], str]:
+    """Read the polygons of the one shapefile inside a ``.zip`` (with its .shx, .dbf, .prj).
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The ``.zip`` file.
+    crs : int, str or pyproj.CRS, optional
+        As for :func:`read_shapefile`.
+
+    Returns
+    -------
+    polygons : list of Polygon
+        Exteriors and holes in lon/lat.
+    name : str
+        The shapefile's stem.
+
+    Raises
+    ------
+    GISError
+        When the zip cannot be read, holds no shapefile or several, or the shapefile is bad.
+    """
+    try:
+        with zipfile.ZipFile(path) as archive, tempfile.TemporaryDirectory() as folder:
+            members = [m for m in archive.namelist() if not m.endswith("/")]
+            shps = [m for m in members if m.lower().endswith(".shp")]
+            if len(shps) != 1:
+                held = "no shapefile (.shp)" if not shps else f"{len(shps)} shapefiles"
+                raise GISError(
+                    f"{path}: holds {held} ({', '.join(shps or members[:5]) or 'nothing'}); "
+                    "give a .zip with one shapefile, or the .shp itself"
+                )
+            stem = str(PurePosixPath(shps[0]).with_suffix("")).lower()
+            shp = Path(folder) / "shape.shp"
+            for member in members:
+                inner = PurePosixPath(member)
+                if str(inner.with_suffix("")).lower() == stem:
+                    (Path(folder) / f"shape{inner.suffix.lower()}").write_bytes(
+                        archive.read(member)
+                    )
+            try:
+                polygons, _ = read_shapefile(shp, crs)
+            except GISError as exc:  # name the zip, not the temporary folder
+                raise GISError(str(exc).replace(str(shp), f"{path}:{shps[0]}")) from None
+    except (zipfile.BadZipFile, OSError) as exc:
+        raise GISError(
+            f"{path}: cannot read the zip file ({exc}); check that it is complete"
+        ) from None
+    return polygons, PurePosixPath(shps[0]).stem

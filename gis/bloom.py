@@ -24,18 +24,22 @@ from scipy import ndimage
 from ._checks import check_path
 from ._crs import from_lonlat
 from ._errors import GISError
+from ._raster import RASTER_SUFFIXES
 from .image import GeoImage, _cells, _grid_points, _sample, patch_average, read_image
 from .outline import read_outline
 from .projection import Projection, check_projection
 from .rasterize import grid_origin, grid_shape, grid_spacing, project_rings, water_fraction
 
 __all__ = [
+    "CYAN_CLOUD",
+    "CYAN_LAND",
     "DEFAULT_COLOUR_THRESHOLD",
     "DEFAULT_MIN_PATCH",
     "BloomStart",
     "bloom_index",
     "bloom_pixels",
     "clean_bloom",
+    "cyan_index",
     "read_bloom_map",
     "read_bloom_phi",
 ]
@@ -45,6 +49,73 @@ __all__ = [
 DEFAULT_COLOUR_THRESHOLD = 0.6
 #: RGB distance (0..255 units) beyond which a pixel is not a colour of the map (land, text).
 _COLOUR_TOLERANCE = 12.0
+#: NOAA CyAN's flag values: 250 to 255 are not an index; 253 is cloud, 254 land.
+CYAN_CLOUD, CYAN_LAND = 253, 254
+_CYAN_FLAGS = 250
+
+
+def cyan_index(dn: np.ndarray) -> np.ndarray:
+    """Return NOAA CyAN's cyanobacteria index of its 8-bit values.
+
+    CI = 10 ** (3 / 250 * DN - 4.2) for DN 1 to 249; DN 0 (no detection) is CI 0; the
+    flags (250 to 255: 253 cloud, 254 land, the others no data) are NaN.
+
+    Parameters
+    ----------
+    dn : numpy.ndarray
+        The product's pixel values (0 to 255).
+
+    Returns
+    -------
+    numpy.ndarray
+        float64 CI, NaN on flags.
+    """
+    dn = np.asarray(dn, dtype=np.float64)
+    ci = np.where(dn == 0, 0.0, 10.0 ** (3.0 / 250.0 * dn - 4.2))
+    return np.where((dn >= _CYAN_FLAGS) | (dn < 0), np.nan, ci)
+
+
+def _decode_product(
+    image: GeoImage, product: str | None, threshold: float | None, valid_range
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Return ``(bloom, nodata, cloud)`` of an index product (CyAN) or a one-band index.
+
+    A CyAN map's clouds are neither bloom nor known water: they come back as ``cloud``;
+    its land and other flags are ``nodata``. A one-band index is cut at ``threshold``,
+    with values outside ``valid_range`` as nodata.
+    """
+    pixels = np.asarray(image.pixels)
+    where = image.source or "bloom map"
+    if pixels.ndim != 2:
+        raise GISError(
+            f"{where}: a {product or 'index'} map has one band, this one "
+            f"{pixels.shape[2]}; give the product's GeoTIFF itself"
+        )
+    nodata = np.zeros(pixels.shape, bool) if image.valid is None else ~image.valid
+    cloud = None
+    if product == "cyan":
+        if not np.issubdtype(pixels.dtype, np.integer) or pixels.min() < 0 or pixels.max() > 255:
+            raise GISError(
+                f"{where}: not a CyAN map (8-bit values 0 to 255, it holds {pixels.dtype} "
+                f"{pixels.min():g} to {pixels.max():g}); give the product's GeoTIFF"
+            )
+        index = cyan_index(pixels)
+        cloud = (pixels == CYAN_CLOUD) & ~nodata
+        nodata = nodata | (np.isnan(index) & ~cloud)
+        cut = cyan_index(np.array(1)) if threshold is None else float(threshold)
+    else:
+        index = pixels.astype(np.float64)
+        lo, hi = valid_range
+        with np.errstate(invalid="ignore"):
+            nodata = nodata | ~((index >= lo) & (index <= hi))
+        if threshold is None:
+            raise GISError(f"{where}: an index map with valid_range needs a threshold")
+        cut = float(threshold)
+    with np.errstate(invalid="ignore"):
+        bloom = (index >= cut) & ~nodata
+    if not (~nodata).any():
+        raise GISError(f"{where}: the map has no valid pixel (every one is a flag or nodata)")
+    return bloom, nodata, cloud
 
 
 @lru_cache(maxsize=8)
@@ -307,6 +378,12 @@ class BloomStart:
         Bloom area the cleaning removed (small patches, thin spurs).
     added_m2 : float
         Area the cleaning added (gaps between close patches, narrow holes).
+    cloud_share : float or None
+        Fraction of the lake grid's water under cloud in the map (a product with a cloud
+        flag, CyAN); None for maps without one.
+    cloud_filled : bool
+        Whether the clouded part was filled from a prior map (else it was left out: no
+        bloom starts there).
     """
 
     phi: np.ndarray
@@ -316,6 +393,8 @@ class BloomStart:
     area_m2: float
     removed_m2: float
     added_m2: float
+    cloud_share: float | None = None
+    cloud_filled: bool = False
 
 
 def _dilate(mask: np.ndarray, radius: float, sampling: tuple[float, float]) -> np.ndarray:
@@ -452,6 +531,9 @@ def read_bloom_phi(
     world_file: str | PathLike[str] | None = None,
     solid: np.ndarray | None = None,
     work_spacing: float | None = None,
+    product: str | None = None,
+    valid_range: tuple[float, float] | None = None,
+    prior: str | PathLike[str] | None = None,
 ) -> BloomStart:
     """Read an observed bloom map, clean it at ``min_patch`` metres and give phi0 on the grid.
 
@@ -492,6 +574,17 @@ def read_bloom_phi(
         The grid's ``solid``: phi is made positive (no bloom) on land.
     work_spacing : float, optional
         The working grid's spacing in metres, instead of the default above.
+    product : {"cyan"}, optional
+        A satellite product to decode: "cyan" is NOAA CyAN's 8-bit cyanobacteria index
+        (:func:`cyan_index`; ``threshold`` in CI units, default any detection; clouds are
+        unknown, land and flags no data).
+    valid_range : pair of float, optional
+        For a one-band index map: its valid values (others are no data); needs
+        ``threshold``.
+    prior : path, optional
+        An earlier bloom map (any kind this function reads; a raster is decoded as
+        ``product``) that fills the product's clouds; without it the clouded water is left
+        out (no bloom starts there) and counted.
 
     Returns
     -------
@@ -539,8 +632,12 @@ def read_bloom_phi(
         )
     else:
         image = read_image(source, crs=crs, world_file=world_file)
+    cloud = None
     if image is not None:
-        pixels, missing = _classify(image, threshold, colormap)
+        if product is not None or valid_range is not None:
+            pixels, missing, cloud = _decode_product(image, product, threshold, valid_range)
+        else:
+            pixels, missing = _classify(image, threshold, colormap)
         if image.georeferenced:
             centre = (0.5 * (box[0] + box[2]), 0.5 * (box[1] + box[3]))
             h = work_spacing or 0.5 * _pixel_size(image, projection, centre)
@@ -550,11 +647,33 @@ def read_bloom_phi(
             col, row = _grid_points(projection, fshape, h, forigin, image, 1)
             bloom = _sample(pixels, col, row, False)
             nodata = _sample(missing, col, row, False)
+            cloud = None if cloud is None else _sample(cloud, col, row, False)
             hx = hy = h
         else:  # laid over the whole grid: the image's own pixels, row 0 south
             bloom, nodata = pixels[::-1], missing[::-1]
+            cloud = None if cloud is None else cloud[::-1]
             hx, hy = (box[2] - box[0]) / bloom.shape[1], (box[3] - box[1]) / bloom.shape[0]
             forigin = (box[0] + 0.5 * hx, box[1] + 0.5 * hy)
+    cloud_share = None
+    if cloud is not None:
+        cloud_share = _share_on_water(cloud, (hx, hy), forigin, shape, (dx, dy), origin, solid)
+        if prior is not None:
+            # an earlier product is decoded as the map is (its own clouds left out)
+            earlier = read_bloom_phi(
+                prior,
+                projection,
+                bloom.shape,
+                (hx, hy),
+                forigin,
+                min_patch=0.0,
+                threshold=threshold if product is not None else None,
+                product=product if Path(prior).suffix.lower() in RASTER_SUFFIXES else None,
+                crs=crs,
+                work_spacing=min(hx, hy),
+            )
+            bloom = np.where(cloud, earlier.phi <= 0, bloom)
+        else:
+            nodata = nodata | cloud
     cleaned, removed, added = clean_bloom(bloom, (hx, hy), min_patch, nodata)
     fine_phi = _signed_distance(cleaned, (hy, hx))
     if np.isinf(fine_phi).all():
@@ -577,4 +696,18 @@ def read_bloom_phi(
         area_m2=float(np.count_nonzero(cleaned)) * cell,
         removed_m2=removed,
         added_m2=added,
+        cloud_share=cloud_share,
+        cloud_filled=cloud_share is not None and prior is not None,
     )
+
+
+def _share_on_water(mask, fine_spacing, fine_origin, shape, spacing, origin, solid) -> float:
+    """Return the fraction of the lake grid's water points where a working-grid mask is set."""
+    ny, nx = shape
+    gx = np.rint((origin[0] + spacing[0] * np.arange(nx) - fine_origin[0]) / fine_spacing[0])
+    gy = np.rint((origin[1] + spacing[1] * np.arange(ny) - fine_origin[1]) / fine_spacing[1])
+    cols = np.clip(gx.astype(int), 0, mask.shape[1] - 1)
+    rows = np.clip(gy.astype(int), 0, mask.shape[0] - 1)
+    on_grid = mask[np.ix_(rows, cols)]
+    water = np.ones(shape, bool) if solid is None else ~np.asarray(solid, bool)
+    return float(on_grid[water].mean()) if water.any() else 0.0

@@ -27,6 +27,7 @@ from scipy.interpolate import RectBivariateSpline
 from ._checks import check_path, shown
 from ._crs import WGS84, crs_from_prj, from_lonlat, parse_crs
 from ._errors import GISError
+from ._raster import RASTER_SUFFIXES, read_raster
 from .projection import Projection, check_projection
 from .rasterize import check_grid_size, grid_origin, grid_shape, grid_spacing
 
@@ -229,17 +230,16 @@ def read_image(
         raise GISError(f"{path}: image file not found; give the path of a PNG, JPEG or GeoTIFF")
     valid = None
     tif_transform, tif_crs = None, None
-    if path.suffix.lower() in (".tif", ".tiff"):
-        from ._geotiff import read_geotiff
-
-        pixels, tif_transform, tif_crs, nodata = read_geotiff(path)
-        if pixels.ndim == 3 and pixels.shape[2] == 4:
-            valid = pixels[:, :, 3] > 0
+    if path.suffix.lower() in RASTER_SUFFIXES:
+        raster = read_raster(path)
+        pixels, tif_transform, tif_crs, valid = (
+            raster.pixels,
+            raster.transform,
+            raster.crs,
+            raster.valid,
+        )
+        if pixels.ndim == 3 and pixels.shape[2] > 3:  # a multi-band product: its first 3
             pixels = pixels[:, :, :3]
-        elif pixels.ndim == 2 and nodata is not None:
-            valid = pixels != nodata
-        if valid is not None and valid.all():
-            valid = None
     else:
         try:
             with _c_stderr_to_log(path):

@@ -503,12 +503,12 @@ def read_outline(path: str | PathLike[str], *, crs: object = None) -> Outline:
     are islands. Coordinates are lon/lat WGS84, unless the file has a legacy ``"crs"``
     member or ``crs`` is given. A shapefile (``.shp``) is read with pyshp; its coordinates
     are converted to lon/lat with pyproj from the CRS its ``.prj`` names (no ``.prj``:
-    lon/lat).
+    lon/lat). A ``.zip`` holding one shapefile (as agencies publish them) is read the same.
 
     Parameters
     ----------
     path : str or os.PathLike
-        A ``.geojson`` / ``.json`` file or a ``.shp`` file.
+        A ``.geojson`` / ``.json`` file, a ``.shp`` file or a ``.zip`` holding one.
     crs : int, str or pyproj.CRS, optional
         The CRS of the coordinates, overriding the file's own.
 
@@ -535,6 +535,10 @@ def read_outline(path: str | PathLike[str], *, crs: object = None) -> Outline:
         from ._shapefile import read_shapefile
 
         polygons, name = read_shapefile(path, crs)
+    elif suffix == ".zip":
+        from ._shapefile import read_zipped_shapefile
+
+        polygons, name = read_zipped_shapefile(path, crs)
     elif suffix in (".geojson", ".json"):
         from ._geojson import read_geojson
 
@@ -542,6 +546,6 @@ def read_outline(path: str | PathLike[str], *, crs: object = None) -> Outline:
     else:
         raise GISError(
             f"{path}: unknown outline format {suffix!r}; give a GeoJSON (.geojson, .json) "
-            "or an ESRI Shapefile (.shp)"
+            "or an ESRI Shapefile (.shp, or a .zip holding one)"
         )
     return Outline(tuple(polygons), source=str(path), name=name)

@@ -51,7 +51,8 @@ def test_results_without_frames(case, tmp_path):
     assert np.all(np.diff(result.areas) > 0)
     assert case.simulation.time == 4 * 3600
     names = sorted(p.name for p in (tmp_path / "out").iterdir() if p.name[0] != ".")
-    assert names == ["area.csv", "arrival.tif", "fronts.geojson", "isochrones.geojson", "phi",
+    assert names == ["area.csv", "arrival.tif", "fields.nc", "fronts.geojson",
+                     "isochrones.geojson", "phi",
                      "phi.pvd", "phi_final.vti", "run.json", "shore.csv", "shore.geojson"]
     assert sorted(result.files) == [tmp_path / "out" / name for name in names]
     doc = json.loads((tmp_path / "out" / "fronts.geojson").read_text())

@@ -228,47 +228,32 @@ TIE = (0.0, 0.0, 0.0, 120.0, 31.0, 0.0)
 
 
 @pytest.mark.parametrize(
-    ("tags", "message"),
+    "tags",
     [
-        (
-            {33550: ((0.1,), TiffTags.DOUBLE), 33922: (TIE, TiffTags.DOUBLE)},
-            r"tag ModelPixelScale \(33550\) is damaged \(needs 2 finite numbers",
-        ),
-        (
-            {33550: ((0.0, 0.0, 0.0), TiffTags.DOUBLE), 33922: (TIE, TiffTags.DOUBLE)},
-            r"tag ModelPixelScale \(33550\) gives pixels of no size",
-        ),
-        (
-            {33550: ((0.1, 0.1, 0.0), TiffTags.DOUBLE), 33922: (TIE[:4], TiffTags.DOUBLE)},
-            r"tag ModelTiepoint \(33922\) is damaged \(needs 6 finite numbers",
-        ),
-        (
-            {34264: ((1.0, 0.0, 0.0, 120.0), TiffTags.DOUBLE)},
-            r"tag ModelTransformation \(34264\) is damaged \(needs 16",
-        ),
-        (
-            {
-                33550: ((0.1, 0.1, 0.0), TiffTags.DOUBLE),
-                33922: (TIE, TiffTags.DOUBLE),
-                34735: ((1, 1, 0, 3, 1024, 0, 1, 2), TiffTags.SHORT),
-            },
-            r"tag GeoKeyDirectory \(34735\) is damaged \(needs 16",
-        ),
-        (
-            {
-                33550: ((0.1, 0.1, 0.0), TiffTags.DOUBLE),
-                33922: (TIE, TiffTags.DOUBLE),
-                34735: ((1, 1, 0, 1, 2048, 0, 1, 9), TiffTags.SHORT),
-            },
-            r"names EPSG code 9, which pyproj does not know",
-        ),
+        {33550: ((0.1,), TiffTags.DOUBLE), 33922: (TIE, TiffTags.DOUBLE)},
+        {33550: ((0.0, 0.0, 0.0), TiffTags.DOUBLE), 33922: (TIE, TiffTags.DOUBLE)},
+        {34264: ((1.0, 0.0, 0.0, 120.0), TiffTags.DOUBLE)},
     ],
-    ids=["short-scale", "zero-scale", "short-tiepoint", "short-matrix", "cut-geokeys", "epsg"],
+    ids=["short-scale", "zero-scale", "short-matrix"],
 )
-def test_geotiff_with_damaged_georeference(tmp_path, tags, message):
+def test_geotiff_with_damaged_georeference(tmp_path, tags):
+    # GDAL drops a damaged geotransform: no DEM, and an image that is not georeferenced
     path = write_tiff(tmp_path / "dem.tif", tags)
+    with pytest.raises(GISError, match=r"dem\.tif: not a one-band georeferenced DEM .*no "
+                                       r"geotransform"):
+        gis.read_dem(path)
+    assert not gis.read_image(path).georeferenced
+
+
+def test_geotiff_with_an_unknown_epsg_code(tmp_path):
+    path = write_tiff(tmp_path / "dem.tif", {
+        33550: ((0.1, 0.1, 0.0), TiffTags.DOUBLE),
+        33922: (TIE, TiffTags.DOUBLE),
+        34735: ((1, 1, 0, 1, 2048, 0, 1, 9), TiffTags.SHORT),
+    })
     for read in (gis.read_dem, gis.read_image):
-        with pytest.raises(GISError, match=r"dem\.tif: (the GeoTIFF )?" + message):
+        with pytest.raises(GISError, match=r"dem\.tif: the coordinate reference system .* "
+                                           r"cannot be converted to lon/lat"):
             read(path)
 
 

@@ -1,10 +1,12 @@
-"""gis GeoTIFF reading (Pillow), for images and DEMs, checked against PNG + world file / ASC."""
+"""gis GeoTIFF reading (rasterio), for images and DEMs, checked against PNG + world file / ASC."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from PIL import Image, TiffImagePlugin, TiffTags
+import rasterio
+from PIL import Image
+from rasterio.transform import Affine
 
 import gis
 from gis import GISError, read_dem, read_image
@@ -13,30 +15,25 @@ GF = "taihu_bloom_ndvi_gf1_20210530.png"
 
 
 def write_geotiff(path, pixels, *, scale, tie, epsg, geographic=False, point=False, nodata=None):
-    ifd = TiffImagePlugin.ImageFileDirectory_v2()
-    ifd[33550] = (float(scale[0]), float(scale[1]), 0.0)
-    ifd.tagtype[33550] = TiffTags.DOUBLE
-    ifd[33922] = (0.0, 0.0, 0.0, float(tie[0]), float(tie[1]), 0.0)
-    ifd.tagtype[33922] = TiffTags.DOUBLE
-    ifd[34735] = (
-        1,
-        1,
-        0,
-        2,
-        1025,
-        0,
-        1,
-        2 if point else 1,
-        2048 if geographic else 3072,
-        0,
-        1,
-        epsg,
-    )
-    ifd.tagtype[34735] = TiffTags.SHORT
-    if nodata is not None:
-        ifd[42113] = str(nodata)
-        ifd.tagtype[42113] = TiffTags.ASCII
-    Image.fromarray(pixels).save(path, tiffinfo=ifd)
+    """Write a north-up GeoTIFF with rasterio; ``tie`` is the upper-left corner (PixelIsArea)
+    or the centre of pixel (0, 0) (``point``, as PixelIsPoint files give it)."""
+    del geographic  # the EPSG code says it
+    x, y = tie
+    if point:
+        x, y = x - scale[0] / 2, y + scale[1] / 2
+    bands = pixels[None] if pixels.ndim == 2 else np.moveaxis(pixels, -1, 0)
+    profile = {
+        "driver": "GTiff",
+        "width": pixels.shape[1],
+        "height": pixels.shape[0],
+        "count": bands.shape[0],
+        "dtype": pixels.dtype,
+        "crs": f"EPSG:{epsg}",
+        "transform": Affine(scale[0], 0, x, 0, -scale[1], y),
+        "nodata": nodata,
+    }
+    with rasterio.open(path, "w", **profile) as dst:
+        dst.write(bands)
 
 
 def test_geotiff_image_matches_png_and_world_file(tmp_path, shared_data):
@@ -80,10 +77,14 @@ def test_geotiff_dem_matches_ascii(tmp_path, shared_data):
 
 def test_geotiff_errors(tmp_path):
     (tmp_path / "x.tif").write_bytes(b"II*\x00garbage")
-    with pytest.raises(GISError, match=r"x\.tif: cannot read the TIFF"):
+    with pytest.raises(GISError, match=r"x\.tif: cannot read the raster"):
         read_dem(tmp_path / "x.tif")
     Image.fromarray(np.zeros((4, 4), np.float32)).save(tmp_path / "plain.tif")
-    with pytest.raises(GISError, match=r"plain\.tif: not a one-band, north-up GeoTIFF DEM"):
+    with pytest.raises(
+        GISError,
+        match=r"plain\.tif: not a one-band georeferenced DEM .*no "
+        r"geotransform",
+    ):
         read_dem(tmp_path / "plain.tif")
     img = read_image(tmp_path / "plain.tif")
     assert not img.georeferenced

@@ -177,7 +177,7 @@ def test_dem_errors(tmp_path, square_grid):
     with pytest.raises(GISError, match=r"short\.asc: the header says 2 x 3 values"):
         read_dem(tmp_path / "short.asc")
     (tmp_path / "x.tif").write_bytes(b"II*\x00")
-    with pytest.raises(GISError, match=r"x\.tif: cannot read the TIFF"):
+    with pytest.raises(GISError, match=r"x\.tif: cannot read the raster"):
         read_dem(tmp_path / "x.tif")
     (tmp_path / "tile.hgt").write_bytes(b"\x00" * 8)
     with pytest.raises(GISError, match=r"tile\.hgt: an SRTM tile must be named"):

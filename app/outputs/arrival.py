@@ -22,17 +22,20 @@ import rasterio
 from app._atomic import atomic_path
 
 __all__ = [
+    "ARRIVAL_DESCRIPTION",
     "ISOCHRONE_STEPS_H",
     "arrival_hours",
     "default_isochrone_every",
     "isochrone_features",
-    "write_arrival_tif",
+    "write_grid_tif",
 ]
 
 #: Intervals (hours) from which the default isochrone interval is chosen.
 ISOCHRONE_STEPS_H = (0.25, 0.5, 1, 2, 3, 6, 12, 24, 48, 72, 168, 336, 720)
 #: Most isochrones the default interval gives.
 ISOCHRONES_MAX = 12
+#: The band description of arrival-time maps (arrival.tif, the ensemble's quantiles).
+ARRIVAL_DESCRIPTION = "arrival time (hours since the start)"
 
 
 def arrival_hours(arrival_s: np.ndarray, solid: np.ndarray) -> np.ndarray:
@@ -41,25 +44,37 @@ def arrival_hours(arrival_s: np.ndarray, solid: np.ndarray) -> np.ndarray:
     return hours.astype(np.float32)
 
 
-def write_arrival_tif(path: str | Path, hours: np.ndarray, spacing, origin,
-                      crs: pyproj.CRS) -> None:
-    """Write an arrival map as a north-up GeoTIFF through a temporary name.
+def write_grid_tif(
+    path: str | Path,
+    values: np.ndarray,
+    spacing,
+    origin,
+    crs: pyproj.CRS,
+    *,
+    description: str,
+    units: str,
+) -> None:
+    """Write a field on the lake grid as a float32 north-up GeoTIFF through a temporary name.
 
     Parameters
     ----------
     path : str or pathlib.Path
         The ``.tif`` file.
-    hours : ndarray (ny, nx)
-        Values at the grid points, row 0 the southernmost (the grid's order).
+    values : ndarray (ny, nx)
+        Values at the grid points, row 0 the southernmost (the grid's order); NaN is nodata.
     spacing : pair of float
         (dx, dy) in metres.
     origin : pair of float
         (x, y) of point [0, 0] in metres.
     crs : pyproj.CRS
         The grid's projection.
+    description : str
+        The band's description ("arrival time (hours since the start)").
+    units : str
+        The band's unit ("h"; "1" for a probability).
     """
     dx, dy = spacing
-    ny, nx = hours.shape
+    ny, nx = values.shape
     # each grid point is the centre of a pixel; GeoTIFF rows run from the north
     transform = rasterio.Affine(dx, 0.0, origin[0] - 0.5 * dx, 0.0, -dy,
                                 origin[1] + (ny - 0.5) * dy)
@@ -67,9 +82,9 @@ def write_arrival_tif(path: str | Path, hours: np.ndarray, spacing, origin,
         tmp, "w", driver="GTiff", height=ny, width=nx, count=1, dtype="float32",
         crs=crs.to_wkt(), transform=transform, nodata=np.nan, compress="deflate",
     ) as dst:
-        dst.write(np.flipud(hours).astype(np.float32), 1)
-        dst.set_band_description(1, "arrival time (hours since the start)")
-        dst.update_tags(1, units="h")
+        dst.write(np.flipud(values).astype(np.float32), 1)
+        dst.set_band_description(1, description)
+        dst.update_tags(1, units=units)
 
 
 def default_isochrone_every(duration: float) -> float:

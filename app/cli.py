@@ -141,7 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"bloomfront {__version__}")
     commands = parser.add_subparsers(
-        dest="command", metavar="{run,view,score,calibrate}", parser_class=_Parser
+        dest="command", metavar="{run,view,score,calibrate,ensemble}", parser_class=_Parser
     )
     run = commands.add_parser(
         "run",
@@ -181,6 +181,17 @@ def build_parser() -> argparse.ArgumentParser:
             "writes calibration.json and the best scenario (TOML).",
         )
     )
+    from app.ensemble import command as ensemble
+
+    members = commands.add_parser(
+        "ensemble",
+        help="run perturbed members on dask: probability of cover, arrival-time ranges",
+        description="Run the scenario's [ensemble] members (on a dask LocalCluster, or "
+        "--scheduler) and write probability/, probability.nc, arrival_p10/p50/p90.tif, "
+        f"area.csv and points.csv into the output folder (default ./{ensemble.DEFAULT_OUT}/).",
+    )
+    _add_options(members)
+    ensemble.add_arguments(members)
     return parser
 
 
@@ -271,7 +282,8 @@ def _summary(result, out: Path) -> str:
     points = ", points.csv" if result.reached else ""
     lines = [
         f"bloomfront: wrote {len(result.times)} frames, area.csv, fronts.geojson, arrival.tif, "
-        f"isochrones.geojson, shore.csv, shore.geojson{points}, phi.pvd and phi_final.vti "
+        f"isochrones.geojson, shore.csv, shore.geojson{points}, fields.nc, phi.pvd and "
+        f"phi_final.vti "
         f"into {out}{os.sep}{movie} (covered area {a0:.1f} -> {a1:.1f} km^2 over "
         f"{units.format_duration(float(result.times[-1]))})"
     ]
@@ -452,7 +464,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     argv = _joined_negative_values(list(sys.argv[1:] if argv is None else argv))
     first = argv[0] if argv else ""
-    implicit = first not in ("run", "view", "score", "calibrate", "-h", "--help", "--version")
+    commands = ("run", "view", "score", "calibrate", "ensemble", "-h", "--help", "--version")
+    implicit = first not in commands
     if implicit:
         argv.insert(0, "run")
     try:
@@ -463,7 +476,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     "optionally with a SCENARIO.toml (see 'bloomfront --help')"
                 )
             args = build_parser().parse_args(argv)
-            if args.command in ("score", "calibrate"):
+            if args.command in ("score", "calibrate", "ensemble"):
                 return args.handler(args)
             return _view(args) if args.command == "view" else _run(args, log)
     except _UsageError as error:

@@ -28,6 +28,7 @@ __all__ = [
     "MAX_ISOCHRONES",
     "MAX_OUTPUT_TIMES",
     "DriftSpec",
+    "EnsembleSpec",
     "GridSpec",
     "GrowthSpec",
     "LakeSpec",
@@ -254,6 +255,16 @@ class SeedMapSpec(_Section):
         an opening with a disc of diameter ``min_patch``: patches narrower than that are
         dropped and gaps narrower than that closed, on purpose, so that the start does
         not depend on the lake grid. The run reports the area this removed and added.
+    product : {"cyan"}, optional
+        A satellite product: "cyan" decodes NOAA CyAN's 8-bit cyanobacteria index GeoTIFF
+        (CI = 10^(3/250 DN - 4.2); ``threshold`` in CI, default any detection). Its clouds
+        are unknown: filled from ``prior``, or left out (no bloom starts there); the run
+        says how much of the lake was clouded.
+    valid_range : pair of float, optional
+        For a one-band index GeoTIFF (NDVI, FAI, an OLCI or MODIS index): its valid values
+        (others are no data), cut at ``threshold``.
+    prior : pathlib.Path, optional
+        An earlier bloom map (any kind ``file`` may be) that fills the product's clouds.
 
     Notes
     -----
@@ -267,10 +278,25 @@ class SeedMapSpec(_Section):
     threshold: float | None = param(kind="float")
     colormap: str = param("viridis", kind="str")
     min_patch: float = param(500.0, unit="length", lo=0.0, hi=1e5)
+    product: str | None = param(kind="str")
+    valid_range: tuple[float, float] | None = param(kind="pair")
+    prior: Path | None = param(kind="path")
 
     def _validate(self) -> None:
         if self.file is None:
             raise ScenarioError("[seed_map] needs file")
+        if self.product is not None and self.product != "cyan":
+            raise ScenarioError(f'seed_map.product = {self.product!r}; the one known is "cyan"')
+        if self.valid_range is not None:
+            if self.product is not None:
+                raise ScenarioError("seed_map.valid_range is for an index map, not a product")
+            if self.threshold is None or not self.valid_range[0] < self.valid_range[1]:
+                raise ScenarioError(
+                    f"seed_map.valid_range = {list(self.valid_range)} needs a low below its "
+                    "high, and seed_map.threshold"
+                )
+        if self.prior is not None and self.product is None:
+            raise ScenarioError("seed_map.prior fills a product's clouds; give product")
 
 
 @dataclass(frozen=True)
@@ -283,7 +309,8 @@ class GrowthSpec(_Section):
         Normal speed in m/s ("0.5 m/h", "0.25 km/day"); negative for die-off. At most
         :data:`app.units.MAX_GROWTH_SPEED` (1 m/s) either way.
     raster : pathlib.Path, optional
-        A lon/lat grid of speeds (ESRI ASCII .asc, or .npz with lon, lat, value).
+        A grid of speeds: a one-band GeoTIFF in any CRS (read with rasterio; nodata is
+        no data), or on lon/lat an ESRI ASCII .asc or an .npz with lon, lat, value.
     unit : str, optional
         Unit of the raster's values and of a speed written as a bare number ("m/h");
         by default m/s. Given with neither, it is an error.
@@ -326,10 +353,29 @@ class DriftSpec(_Section):
     wind_factor : float
         Surface drift as a fraction of the wind speed (about 0.03).
     field : pathlib.Path, optional
-        Gridded drift field (.npz with lon, lat, u, v, optionally time_s), in m/s (or
-        ``speed_unit``).
+        Gridded current: CF-NetCDF (``.nc``; ``eastward_sea_water_velocity``, ``uo``/``vo``,
+        ``u``/``v``; units from the file) or ``.npz`` (lon, lat, u, v, optionally time_s)
+        in m/s (or ``speed_unit``).
     field_factor : float
         Factor applied to the field (1 for currents; about 0.03 for a wind field).
+    wind_field : pathlib.Path, optional
+        Gridded wind (CF-NetCDF ``.nc``, ERA5's ``u10``/``v10`` or any ``eastward_wind``),
+        turned into drift by ``wind_factor`` and ``wind_deflection``.
+    wind_deflection : float
+        Angle of the wind drift to the right of the wind's direction, degrees (negative: to
+        the left), as OpenDrift's and GNOME's wind drift has; for every wind form.
+    u, v : str, optional
+        Names of the east and north variables in the ``field``'s NetCDF file (found by CF
+        standard_name or common names when not given).
+    wind_u, wind_v : str, optional
+        The same for the ``wind_field``.
+    level : int, optional
+        Index along a depth or level axis of the NetCDF files (0: the first level).
+
+    Notes
+    -----
+    A current (``speed``/``towards`` or ``field``) and a wind (``wind_speed``/``wind_from``,
+    ``station`` or ``wind_field``) may be given together: their drifts add up.
     """
 
     SECTION: ClassVar[str] = "drift"
@@ -340,25 +386,59 @@ class DriftSpec(_Section):
     )
     wind_from: float | None = param(kind="float", lo=-360.0, hi=360.0)
     station: Path | None = param(kind="path")
-    speed_unit: str | None = param(kind="unit", unit="speed", applies_to=("station", "field"))
+    speed_unit: str | None = param(
+        kind="unit", unit="speed", applies_to=("station", "field", "wind_field")
+    )
     wind_factor: float = param(0.03, kind="float", lo=0.0, hi=1.0)
     field: Path | None = param(kind="path")
     field_factor: float = param(1.0, kind="float", lo=-10.0, hi=10.0)
+    wind_field: Path | None = param(kind="path")
+    wind_deflection: float = param(0.0, kind="float", lo=-90.0, hi=90.0)
+    u: str | None = param(kind="str")
+    v: str | None = param(kind="str")
+    wind_u: str | None = param(kind="str")
+    wind_v: str | None = param(kind="str")
+    level: int | None = param(kind="int", lo=0, hi=100000)
 
     def _validate(self) -> None:
-        _one_of(self, ("speed", "wind_speed", "station", "field"), self.SECTION, required=False)
+        _one_of(self, ("speed", "field"), self.SECTION, required=False)
+        _one_of(self, ("wind_speed", "station", "wind_field"), self.SECTION, required=False)
+        for key, given in (
+            ("u", "field"),
+            ("v", "field"),
+            ("wind_u", "wind_field"),
+            ("wind_v", "wind_field"),
+        ):
+            if getattr(self, key) is not None and getattr(self, given) is None:
+                raise ScenarioError(f"[drift] {key} names a variable of {given}; give {given}")
         if (self.speed is None) != (self.towards is None):
             raise ScenarioError("[drift] speed and towards go together; give both")
         if (self.wind_speed is None) != (self.wind_from is None):
             raise ScenarioError("[drift] wind_speed and wind_from go together; give both")
 
     @property
+    def kinds(self) -> tuple[str, ...]:
+        """Return the forms given, current first, then wind (empty without drift).
+
+        A current is "constant" or "field"; a wind "wind", "station" or "wind_field".
+        """
+        forms = (
+            ("speed", "constant"),
+            ("field", "field"),
+            ("wind_speed", "wind"),
+            ("station", "station"),
+            ("wind_field", "wind_field"),
+        )
+        return tuple(kind for name, kind in forms if getattr(self, name) is not None)
+
+    @property
     def kind(self) -> str:
-        """Which form is given: "none", "constant", "wind", "station" or "field"."""
-        for name, kind in (("speed", "constant"), ("wind_speed", "wind"), ("station", "station")):
-            if getattr(self, name) is not None:
-                return kind
-        return "field" if self.field is not None else "none"
+        """Return the one form given, "none", or "combined" (a current and a wind).
+
+        The forms are "constant", "field", "wind", "station" and "wind_field".
+        """
+        kinds = self.kinds
+        return kinds[0] if len(kinds) == 1 else ("none" if not kinds else "combined")
 
 
 @dataclass(frozen=True)
@@ -539,6 +619,12 @@ class RenderSpec(_Section):
         Initial camera preset.
     vertical_exaggeration : float
         Factor on terrain heights.
+    furniture : bool
+        Draw the map furniture: scale bar, north arrow, legend, credit line, wind arrow.
+    front : bool
+        Draw the front line (phi = 0) over the bloom.
+    credit : str, optional
+        A credit line of the user's added to the data's (a satellite picture's, say).
     """
 
     SECTION: ClassVar[str] = "render"
@@ -548,6 +634,9 @@ class RenderSpec(_Section):
     bloom_opacity: float = param(0.85, kind="float", lo=0.0, hi=1.0, lo_open=True)
     camera: Literal["oblique", "top"] = param("oblique", kind="str")
     vertical_exaggeration: float = param(10.0, kind="float", lo=0.0, hi=1000.0)
+    furniture: bool = param(True, kind="bool")
+    front: bool = param(True, kind="bool")
+    credit: str | None = param(kind="str")
 
     def _validate(self) -> None:
         object.__setattr__(self, "size", parse_size(self.size))
@@ -627,6 +716,68 @@ class SolverSpec(_Section):
 
 
 @dataclass(frozen=True)
+class EnsembleSpec(_Section):
+    """Members of ``bloomfront ensemble`` and how each is perturbed (the ``[ensemble]`` table).
+
+    Member 0 is always the unperturbed run; every other member draws its perturbations
+    from ``numpy.random.SeedSequence(seed)`` spawned per member (see
+    :mod:`app.ensemble.perturb`).
+
+    Parameters
+    ----------
+    members : int
+        Number of members, the unperturbed one included.
+    seed : int
+        Seed of the members' random numbers: the same seed gives the same ensemble.
+    wind_speed_sd : float
+        Standard deviation (m/s, "0.5 m/s") of an offset added to the wind speed: one per
+        member, or a red-noise series with ``wind_correlation``.
+    wind_correlation : float, optional
+        Correlation time ("6 h") of the wind's offsets: they then change along the run.
+    wind_direction_sd : float
+        Standard deviation of an offset added to the wind's direction, degrees.
+    wind_factor : pair of float, optional
+        Range [lo, hi] from which each member draws its wind factor (uniform).
+    growth_sd : float
+        Standard deviation of a factor on the growth speed, in percent ("20 %"): a member's
+        growth is ``growth * max(0, 1 + growth_sd / 100 * z)``, z standard normal.
+    start_map_dilate_sd : float
+        Standard deviation (m, "200 m") of a distance by which the start's patches grow
+        (or shrink, when negative): the uncertainty of the observed start.
+    """
+
+    SECTION: ClassVar[str] = "ensemble"
+    members: int = param(32, kind="int", lo=1, hi=100000)
+    seed: int = param(0, kind="int", lo=0)
+    wind_speed_sd: float = param(0.0, unit="speed", lo=0.0, hi=MAX_WIND_SPEED)
+    wind_correlation: float | None = param(unit="time", lo=0.0, lo_open=True)
+    wind_direction_sd: float = param(0.0, kind="float", lo=0.0, hi=360.0)
+    wind_factor: tuple[float, float] | None = param(kind="pair", lo=0.0, hi=1.0)
+    growth_sd: float = param(0.0)
+    start_map_dilate_sd: float = param(0.0, unit="length", lo=0.0, hi=1e6)
+
+    def _validate(self) -> None:
+        sd = self.growth_sd
+        if isinstance(sd, str):  # "20 %", or a bare "20"
+            text = sd.strip().removesuffix("%").strip()
+            try:
+                sd = float(text)
+            except ValueError:
+                sd = None
+        if isinstance(sd, bool) or not isinstance(sd, int | float) or not 0 <= sd <= 1000:
+            raise ScenarioError(
+                f"ensemble.growth_sd = {self.growth_sd!r} is not a percentage from 0 to 1000; "
+                'write "20 %"'
+            )
+        object.__setattr__(self, "growth_sd", float(sd))
+        if self.wind_factor is not None and self.wind_factor[0] > self.wind_factor[1]:
+            raise ScenarioError(
+                f"ensemble.wind_factor = {list(self.wind_factor)} is not a range [lo, hi] "
+                "with lo <= hi"
+            )
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A whole scenario file.
 
@@ -639,7 +790,7 @@ class Scenario:
     start : datetime, optional
         Simulated clock at time 0 (a TOML date-time); by default the station series' first
         time, else :data:`DEFAULT_START`.
-    lake, grid, growth, drift, output, render, solver, terrain
+    lake, grid, growth, drift, output, render, solver, terrain, ensemble
         The sections.
     seeds : tuple of SeedSpec
         Initial discs (``[[seeds]]``). With neither seeds nor a seed map, one patch is
@@ -666,6 +817,7 @@ class Scenario:
     render: RenderSpec = RenderSpec()
     solver: SolverSpec = SolverSpec()
     terrain: TerrainSpec = TerrainSpec()
+    ensemble: EnsembleSpec = EnsembleSpec()
     source: str = "<scenario>"
 
     def __post_init__(self) -> None:
@@ -702,6 +854,7 @@ _SECTIONS = {
     "render": RenderSpec,
     "solver": SolverSpec,
     "terrain": TerrainSpec,
+    "ensemble": EnsembleSpec,
 }
 _TOP = ["name", "start", "duration", "seeds", "points", *_SECTIONS]
 

@@ -23,7 +23,8 @@ TAIHU_BOUNDS = (119.89, 30.92, 120.61, 31.55)  # GSHHG Taihu, lon/lat
 
 def read_area(path: Path) -> list[dict]:
     with path.open() as handle:
-        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(handle)]
+        rows = list(csv.DictReader(handle))
+    return [{k: v if k == "time" else float(v) for k, v in row.items()} for row in rows]
 
 
 def square_lake(
@@ -83,6 +84,7 @@ def test_default_run_writes_consistent_outputs(default_run):
     assert sorted(p.name for p in out.iterdir() if p.name != ".bloomfront-files.json") == [
         "area.csv",
         "arrival.tif",
+        "fields.nc",
         "frames",
         "fronts.geojson",
         "isochrones.geojson",
@@ -96,6 +98,8 @@ def test_default_run_writes_consistent_outputs(default_run):
     rows = read_area(out / "area.csv")
     assert len(rows) == 3
     assert [r["time_s"] for r in rows] == [0, 86400, 172800]
+    days = ("05-30", "05-31", "06-01")  # from the default start
+    assert [r["time"] for r in rows] == [f"2021-{day}T08:00:00+08:00" for day in days]
     areas = [r["area_m2"] for r in rows]
     assert areas[0] > 0 and np.all(np.diff(areas) > 0)  # growing
     assert rows[-1]["area_km2"] == pytest.approx(areas[-1] / 1e6, rel=1e-6)

@@ -110,9 +110,15 @@ def test_relative_paths_resolve_against_the_scenario_folder(tmp_path):
         ("[grid]\ncells = 1.5\n", r"grid\.cells = 1.5 is not a whole number"),
         ("[drift]\nspeed = '1 m/s'\n", r"speed and towards go together"),
         (
-            "[drift]\nspeed = '1 m/s'\ntowards = 0\nwind_speed = 1\nwind_from = 0\n",
-            r"give only one of",
+            "[drift]\nspeed = '1 m/s'\ntowards = 0\nfield = 'c.nc'\n",
+            r"gives speed and field; give only one of speed, field",
         ),
+        (
+            "[drift]\nwind_speed = 1\nwind_from = 0\nstation = 'w.csv'\n",
+            r"give only one of wind_speed, station, wind_field",
+        ),
+        ("[drift]\nwind_u = 'U10'\n", r"wind_u names a variable of wind_field; give wind_field"),
+        ("[drift]\nwind_deflection = 120\n", r"drift\.wind_deflection = 120 is out of range"),
         ("[drift]\nwind_factor = 3\n", r"drift\.wind_factor = 3 is out of range"),
         ("[render]\nsize = '640by480'\n", r"render\.size = '640by480' is not a frame size"),
         ("[render]\ncamera = 'side'\n", r"render\.camera = 'side'"),

@@ -80,7 +80,7 @@ CALIBRATION_FILE = "calibration.json"
 _SECTIONS = ("growth", "drift")
 #: Keys that act only with some forms of their section (else fitting them does nothing).
 _ONLY_WITH = {
-    "drift.wind_factor": ("wind", "station"),
+    "drift.wind_factor": ("wind", "station", "wind_field"),
     "drift.field_factor": ("field",),
 }
 #: Directions in degrees: ranged by an angle either side, not by a factor.
@@ -138,8 +138,9 @@ def fit_keys(scenario: Scenario, text: str) -> list[str]:
             )
         section, name = key.split(".")
         value = getattr(getattr(scenario, section), name)
+        kinds = scenario.drift.kinds
         kind = scenario.drift.kind
-        if value is None or (key in _ONLY_WITH and kind not in _ONLY_WITH[key]):
+        if value is None or (key in _ONLY_WITH and not set(kinds) & set(_ONLY_WITH[key])):
             raise ScenarioError(
                 f"--fit: {scenario.source} has no {key} to fit (its drift is "
                 f"{'none' if kind == 'none' else 'of the ' + kind + ' form'}); give it in "

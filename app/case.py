@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from datetime import datetime
 
@@ -50,6 +51,11 @@ class Case:
         Length of the shore segments of shore.csv, in metres.
     isochrone_every : float or None
         Seconds between isochrones (None: chosen from the duration).
+    credits : tuple of str
+        Credits of the data drawn (the lake outline's licence, the DEM), shown in frames.
+    wind : callable or None
+        ``wind(t) -> (speed m/s, direction from in degrees)`` for the wind arrow; None when
+        the drift is no wind.
     """
 
     name: str
@@ -65,6 +71,8 @@ class Case:
     points: tuple[PointSpec, ...] = ()
     shore_segment: float = 1000.0
     isochrone_every: float | None = None
+    credits: tuple[str, ...] = ()
+    wind: Callable[[float], tuple[float, float]] | None = None
 
     @property
     def domain(self) -> solver.Domain:

@@ -11,7 +11,7 @@ import json
 import logging
 import os
 from collections.abc import Callable, Sequence
-from datetime import datetime
+from datetime import datetime, timedelta
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -39,7 +39,7 @@ __all__ = [
 ]
 
 #: Columns of area.csv.
-AREA_HEADER = ("time_s", "area_m2", "area_km2", "percent_of_lake")
+AREA_HEADER = ("time_s", "time", "area_m2", "area_km2", "percent_of_lake")
 
 #: Rings of the covered region smaller than this fraction of a grid cell are left out:
 #: specks below what the grid resolves (a point a hair under zero), which rounding the
@@ -50,7 +50,9 @@ Ring = np.ndarray  # (n, 2), closed: first point == last point
 Polygon = list[Ring]  # exterior first, then holes
 
 
-def area_csv(times: Sequence[float], areas: Sequence[float], lake_area_m2: float) -> str:
+def area_csv(
+    times: Sequence[float], areas: Sequence[float], lake_area_m2: float, start: datetime
+) -> str:
     """Return the text of area.csv.
 
     Parameters
@@ -61,30 +63,35 @@ def area_csv(times: Sequence[float], areas: Sequence[float], lake_area_m2: float
         Covered area (phi <= 0) in m^2 at each time.
     lake_area_m2 : float
         Water area of the lake, for the percentage.
+    start : datetime
+        The clock at time 0.
 
     Returns
     -------
     str
-        A header line ``time_s,area_m2,area_km2,percent_of_lake`` and one row per time.
+        A header line ``time_s,time,area_m2,area_km2,percent_of_lake`` and one row per
+        time; ``time`` is ISO 8601, with the start's UTC offset (none when the start has
+        no zone).
     """
     lines = [",".join(AREA_HEADER)]
     for t, a in zip(times, areas, strict=True):
         pct = 100.0 * a / lake_area_m2 if lake_area_m2 > 0 else float("nan")
-        lines.append(f"{t:.6g},{a:.6f},{a / 1e6:.6f},{pct:.6f}")
+        when = (start + timedelta(seconds=float(t))).isoformat(timespec="seconds")
+        lines.append(f"{t:.6g},{when},{a:.6f},{a / 1e6:.6f},{pct:.6f}")
     return "\n".join(lines) + "\n"
 
 
-def write_area_csv(path: str | Path, times, areas, lake_area_m2: float) -> None:
+def write_area_csv(path: str | Path, times, areas, lake_area_m2: float, start: datetime) -> None:
     """Write area.csv through a temporary name.
 
     Parameters
     ----------
     path : str or pathlib.Path
         The file.
-    times, areas, lake_area_m2
+    times, areas, lake_area_m2, start
         As for :func:`area_csv`.
     """
-    write_text(path, area_csv(times, areas, lake_area_m2))
+    write_text(path, area_csv(times, areas, lake_area_m2, start))
 
 
 def ring_area(ring: np.ndarray) -> float:

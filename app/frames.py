@@ -24,9 +24,12 @@ from app.errors import AppError
 if TYPE_CHECKING:
     from app.scene import Scene
 
-__all__ = ["MOVIE_SUFFIXES", "FrameWriter", "check_movie_name"]
+__all__ = ["MOVIE_SUFFIXES", "PNG_COMPRESS_LEVEL", "FrameWriter", "check_movie_name"]
 
 MOVIE_SUFFIXES = (".mp4", ".gif")
+#: zlib level of the PNG frames: 1 encodes about 3x faster than Pillow's default 6, for
+#: files about 40 % larger (benchmarks/frames.py)
+PNG_COMPRESS_LEVEL = 1
 
 
 def _even(frame: np.ndarray) -> np.ndarray:
@@ -199,7 +202,7 @@ class FrameWriter:
         target = self.frame_path(index)
         try:
             with atomic_path(target) as tmp:
-                iio.imwrite(tmp, frame, extension=".png")
+                iio.imwrite(tmp, frame, extension=".png", compress_level=PNG_COMPRESS_LEVEL)
         except OSError as err:  # named by its final name, not the temporary one
             raise OSError(err.errno, err.strerror or str(err), str(target)) from None
         self.paths.append(target)

@@ -8,7 +8,7 @@ bloomfront wrote there (listed in the folder's hidden manifest, see :mod:`app._a
 Outputs, in the output folder:
 
 - ``frames/frame_0000.png``, ... one rendered frame per output time;
-- ``area.csv``: ``time_s,area_m2,area_km2,percent_of_lake``, one row per output time;
+- ``area.csv``: ``time_s,time,area_m2,area_km2,percent_of_lake``, one row per output time;
 - ``fronts.geojson``: a FeatureCollection, one Feature per output time (properties
   ``time_s``, ``time`` (ISO 8601), ``area_km2``, ``percent_of_lake``), the covered region
   phi <= 0 as a (Multi)Polygon in lon/lat with its holes;
@@ -93,7 +93,10 @@ def snapshot(case: Case) -> pv.ImageData:
     Returns
     -------
     pyvista.ImageData
-        Point data ``phi`` (float32) and ``solid`` (uint8), field data ``time_s``.
+        Point data ``phi`` (float32) and ``solid`` (uint8); field data ``time_s`` and the
+        georeference: ``crs_wkt`` (the grid's azimuthal equidistant CRS), ``centre_lonlat``
+        (the projection's centre) and ``corners_lonlat`` (the grid's SW, SE, NE and NW
+        corner points).
     """
     grid = pv.ImageData(
         dimensions=case.domain.grid.dimensions,
@@ -103,6 +106,13 @@ def snapshot(case: Case) -> pv.ImageData:
     grid.point_data["phi"] = np.asarray(case.simulation.phi, dtype=np.float32).ravel()
     grid.point_data["solid"] = case.domain.solid.ravel().astype(np.uint8)
     grid.field_data["time_s"] = np.array([case.simulation.time])
+    projection = case.projection
+    if projection is not None:
+        x0, x1, y0, y1 = grid.bounds[:4]
+        lon, lat = projection.inverse(np.array([x0, x1, x1, x0]), np.array([y0, y0, y1, y1]))
+        grid.field_data["crs_wkt"] = np.array([projection.crs.to_wkt()])
+        grid.field_data["centre_lonlat"] = np.array([projection.lon0, projection.lat0])
+        grid.field_data["corners_lonlat"] = np.column_stack([lon, lat])
     return grid
 
 
@@ -238,7 +248,9 @@ def run_case(
                     on_output(index, float(t))
             if writer is not None:
                 writer.close()
-            export.write_area_csv(staging.path("area.csv"), times, areas, case.lake_area_m2)
+            export.write_area_csv(
+                staging.path("area.csv"), times, areas, case.lake_area_m2, case.start
+            )
             export.write_geojson(staging.path("fronts.geojson"), features, name=case.name)
             export.write_pvd(staging.path("phi.pvd"), series)
             export.write_image(staging.path("phi_final.vti"), snapshot(case))

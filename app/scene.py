@@ -18,6 +18,7 @@ import pyvista as pv
 from scipy import ndimage
 
 from app._texture import BloomImage
+from app.render.furniture import Furniture, elapsed
 
 if TYPE_CHECKING:
     from app.case import Case
@@ -82,7 +83,7 @@ def land_colors(height: np.ndarray) -> np.ndarray:
 
 
 def caption(case: Case, time: float, area_m2: float) -> str:
-    """Write the caption: case name, simulated date and time, covered area.
+    """Write the caption: case name, simulated date and time with the elapsed time, area.
 
     Parameters
     ----------
@@ -100,6 +101,7 @@ def caption(case: Case, time: float, area_m2: float) -> str:
     """
     when = case.start + timedelta(seconds=float(time))
     clock = f"{when:%Y-%m-%d %H:%M}" + (f" {when:%Z}" if when.tzinfo is not None else "")
+    clock += f"   {elapsed(time)}"
     percent = 100.0 * area_m2 / case.lake_area_m2 if case.lake_area_m2 > 0 else 0.0
     return (
         f"{case.name}\n{clock}\nbloom {area_m2 / 1e6:,.2f} km\u00b2 ({percent:.1f} % of the lake)"
@@ -174,6 +176,25 @@ def _fit_oblique(
     return high, middle + 0.06
 
 
+def _coarsen(terrain: pv.DataSet, max_points: int) -> pv.DataSet:
+    """Keep every k-th node of a structured terrain so that it has at most ``max_points``.
+
+    A terrain with more nodes than the frame has pixels costs render time and shows
+    nothing more; the last row and column are kept, so the extent does not change.
+    """
+    if not isinstance(terrain, pv.StructuredGrid) or terrain.n_points <= max_points:
+        return terrain
+    rate = int(np.ceil(np.sqrt(terrain.n_points / max_points)))
+    nx, ny, nz = terrain.dimensions
+    extract = pv._vtk.vtkExtractGrid()
+    extract.SetInputData(terrain)
+    extract.SetVOI(0, nx - 1, 0, ny - 1, 0, nz - 1)
+    extract.SetSampleRate(rate, rate, 1)
+    extract.IncludeBoundaryOn()
+    extract.Update()
+    return pv.wrap(extract.GetOutput())
+
+
 def _segments(cells: np.ndarray) -> np.ndarray:
     """Split a VTK lines array ``[n, id0, ..., id(n-1), n, ...]`` into point pairs (m, 2)."""
     pairs = []
@@ -210,6 +231,25 @@ def _skirt(surface: pv.PolyData, bottom: float) -> pv.PolyData | None:
     return walls
 
 
+def _off_walls(line: pv.PolyData, clearance: np.ndarray, origin, spacing) -> pv.PolyData:
+    """Keep the segments of ``line`` whose ends are at least a cell from land.
+
+    ``clearance`` (ny, nx) is each node's distance to the nearest land node in cells; where
+    a patch lies against a wall its phi = 0 line runs less than a cell from land: that is a
+    shore, not a front, and is left out.
+    """
+    if line.n_points == 0:
+        return line
+    points = np.asarray(line.points)
+    at = [(points[:, 1] - origin[1]) / spacing[1], (points[:, 0] - origin[0]) / spacing[0]]
+    keep = ndimage.map_coordinates(clearance, at, order=1, mode="nearest") >= 1.0 - 1e-6
+    pairs = _segments(np.asarray(line.lines))
+    pairs = pairs[keep[pairs].all(axis=1)]
+    used, index = np.unique(pairs, return_inverse=True)
+    cells = np.column_stack([np.full(len(pairs), 2), index.reshape(-1, 2)]).ravel()
+    return pv.PolyData(points[used], lines=cells if len(pairs) else None)
+
+
 def _quad(bounds: tuple[float, float, float, float], z: float) -> pv.PolyData:
     x0, x1, y0, y1 = bounds
     points = np.array([[x0, y0, z], [x1, y0, z], [x1, y1, z], [x0, y1, z]], dtype=float)
@@ -225,6 +265,9 @@ class Scene:
         What to draw; ``case.simulation`` is read on each :meth:`update`.
     off_screen : bool, optional
         Render without a window (frames and movies); the viewer passes False.
+    bottom : float, optional
+        Fraction of the window's height that the furniture leaves free at the bottom (the
+        viewer's status line).
 
     Attributes
     ----------
@@ -239,9 +282,12 @@ class Scene:
         the run and the viewer; without it the points are marked with their names only).
     point_labels : list of str
         The watch points' labels as drawn.
+    furniture : app.render.furniture.Furniture or None
+        Scale bar, north arrow, legend, credit line and wind arrow (None with
+        ``render.furniture = false``).
     """
 
-    def __init__(self, case: Case, *, off_screen: bool = True) -> None:
+    def __init__(self, case: Case, *, off_screen: bool = True, bottom: float = 0.0) -> None:
         self.case = case
         options = case.render
         domain = case.domain
@@ -251,6 +297,11 @@ class Scene:
         self._solid = np.asarray(domain.solid, dtype=bool).reshape(ny, nx)
         self._land = _soften(self._solid)
         self._cell = float(min(dx, dy))
+        self._clearance = (
+            ndimage.distance_transform_edt(~self._solid)
+            if self._solid.any()
+            else np.full(self._solid.shape, np.inf)
+        )
         self.bounds = (ox, ox + (nx - 1) * dx, oy, oy + (ny - 1) * dy)
         extent = max(self.bounds[1] - self.bounds[0], self.bounds[3] - self.bounds[2], 1e-9)
         self._lift = 5e-5 * extent  # keeps the overlays off the water in depth
@@ -280,13 +331,14 @@ class Scene:
         )
         self._add_bloom(options)
         self.front = pv.PolyData()
-        self.plotter.add_mesh(
+        front = self.plotter.add_mesh(
             self.front,
             color=options.front_color,
-            line_width=max(2.0, options.size[1] / 240.0),
+            line_width=float(np.clip(options.size[1] / 480.0, 1.0, 3.0)),
             lighting=False,
             name="front",
         )
+        front.visibility = options.front
         self._text = self.plotter.add_text(
             "", position=(0.015, 0.985), viewport=True, color=TEXT_RGB, name="caption"
         )
@@ -298,18 +350,37 @@ class Scene:
         self.point_labels: list[str] = []
         self._points_xyz = np.zeros((len(case.points), 3))
         if case.points:
-            x, y = case.projection.forward(np.array([p.lon for p in case.points]),
-                                           np.array([p.lat for p in case.points]))
+            x, y = case.projection.forward(
+                np.array([p.lon for p in case.points]), np.array([p.lat for p in case.points])
+            )
             self._points_xyz[:, 0], self._points_xyz[:, 1] = x, y
             self._points_xyz[:, 2] = 3.0 * self._lift
+        self.furniture = None
+        if options.furniture:
+            self.furniture = Furniture(
+                self.plotter, case, bottom=bottom, legend=self._legend(case)
+            )
         self.set_camera(options.camera)
         self.update()
 
     # -- construction -------------------------------------------------------------------
 
+    def _legend(self, case: Case) -> list[tuple[str, tuple[float, float, float], str]]:
+        options = case.render
+        land = LAND_RGB if case.terrain is None else tuple(land_colors([20.0])[0] / 255.0)
+        entries = [("bloom", options.bloom_color, "rectangle")]
+        if options.front:
+            entries.append(("front", options.front_color, "-"))
+        entries += [("water", WATER_RGB, "rectangle"), ("land", land, "rectangle")]
+        if case.points:
+            entries.append(("watch point", POINT_RGB, "circle"))
+        return entries
+
     def _add_land(self, case: Case, exaggeration: float) -> None:
         if case.terrain is not None:
-            land = _surface(case.terrain)
+            width, height = case.render.size
+            # a terrain node per 2 x 2 pixels at most
+            land = _surface(_coarsen(case.terrain, width * height // 4))
             height = np.asarray(land.points[:, 2], dtype=float)
             points = land.points.copy()
             # land above the water is exaggerated; anything at or below it sinks under it
@@ -407,11 +478,14 @@ class Scene:
         self._texture_image.Modified()
 
         front = self._grid.contour([0.0], scalars="phi", method="contour")
+        front = _off_walls(front, self._clearance, self._grid.origin, self._grid.spacing)
         if front.n_points:
             front.points[:, 2] = 2.0 * self._lift
         self.front.copy_from(front)
         self._text.input = caption(self.case, time, area_m2)
         self._draw_points(time)
+        if self.furniture is not None:
+            self.furniture.update(time)
         if self.arrival_shown:
             self._draw_arrival(time)
         self.time = time
@@ -433,7 +507,13 @@ class Scene:
         arrival = np.asarray(self.case.simulation.arrival)
         hours = np.where(arrival <= time + 1e-6, arrival / 3600.0, np.nan)
         top = max(float(self.case.output_times[-1]) / 3600.0, 1e-6)
-        self.show_layer(ARRIVAL_TITLE, hours, clim=(0.0, top), cmap="viridis", fmt="%.0f")
+        self.show_layer(
+            ARRIVAL_TITLE,
+            hours,
+            clim=(0.0, top),
+            cmap="viridis",
+            fmt="%.0f" if top >= 5 else "%.1f",
+        )
 
     def show_layer(
         self,
@@ -476,16 +556,35 @@ class Scene:
         if layer is None:
             nx, ny, _ = self._grid.dimensions
             # over the bloom, under the front
-            layer = pv.ImageData(dimensions=(nx, ny, 1), spacing=self._grid.spacing,
-                                 origin=(*self._grid.origin[:2], 1.5 * self._lift))
+            layer = pv.ImageData(
+                dimensions=(nx, ny, 1),
+                spacing=self._grid.spacing,
+                origin=(*self._grid.origin[:2], 1.5 * self._lift),
+            )
             layer.point_data[title] = shown
             self._layers[title] = layer
             self.plotter.add_mesh(
-                layer, scalars=title, cmap=cmap, clim=clim, nan_opacity=0.0, lighting=False,
-                name=f"layer {title}", opacity=0.85,
-                scalar_bar_args={"title": title, "vertical": True, "position_x": 0.9,
-                                 "position_y": 0.35, "height": 0.45, "width": 0.05,
-                                 "color": TEXT_RGB, "fmt": fmt},
+                layer,
+                scalars=title,
+                cmap=cmap,
+                clim=clim,
+                nan_opacity=0.0,
+                lighting=False,
+                name=f"layer {title}",
+                opacity=0.85,
+                scalar_bar_args={
+                    "title": title,
+                    "vertical": True,
+                    "position_x": 0.9,
+                    "position_y": 0.3,
+                    "height": 0.4,
+                    "width": 0.05,
+                    "color": TEXT_RGB,
+                    "fmt": fmt,
+                    "n_labels": 5,
+                    "label_font_size": max(8, round(self.case.render.size[1] / 55)),
+                    "title_font_size": max(8, round(self.case.render.size[1] / 50)),
+                },
             )
         else:
             layer.point_data[title][:] = shown
@@ -495,8 +594,9 @@ class Scene:
             blank = np.isnan(shown).reshape(self._solid.shape)
             filled = np.asarray(shown).reshape(blank.shape)
             if blank.any() and not blank.all():
-                nearest = ndimage.distance_transform_edt(blank, return_distances=False,
-                                                         return_indices=True)
+                nearest = ndimage.distance_transform_edt(
+                    blank, return_distances=False, return_indices=True
+                )
                 filled = filled[tuple(nearest)]
             source = layer.copy(deep=False)
             source.point_data.clear()
@@ -504,8 +604,14 @@ class Scene:
             lines = source.contour(list(levels), scalars=title, method="contour")
             if lines.n_points:
                 lines.points[:, 2] = 1.8 * self._lift
-            self.plotter.add_mesh(lines, color=TEXT_RGB, line_width=1.5, lighting=False,
-                                  name=f"layer {title} lines", reset_camera=False)
+            self.plotter.add_mesh(
+                lines,
+                color=TEXT_RGB,
+                line_width=1.5,
+                lighting=False,
+                name=f"layer {title} lines",
+                reset_camera=False,
+            )
 
     def _draw_points(self, time: float) -> None:
         """Mark the watch points with their names, and their arrival once reached."""
@@ -524,10 +630,18 @@ class Scene:
         self.point_labels = labels
         size = self.case.render.size[1]
         self.plotter.add_point_labels(
-            self._points_xyz, labels, name="points", font_size=max(9, round(size / 55)),
-            point_size=max(6.0, size / 90), point_color=POINT_RGB, text_color=TEXT_RGB,
-            shape_color="white", shape_opacity=0.75, render_points_as_spheres=False,
-            always_visible=True, margin=2,
+            self._points_xyz,
+            labels,
+            name="points",
+            font_size=max(9, round(size / 55)),
+            point_size=max(6.0, size / 90),
+            point_color=POINT_RGB,
+            text_color=TEXT_RGB,
+            shape_color="white",
+            shape_opacity=0.75,
+            render_points_as_spheres=False,
+            always_visible=True,
+            margin=2,
         )
 
     def set_camera(self, preset: CameraPreset) -> None:

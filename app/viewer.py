@@ -1,11 +1,16 @@
 """The interactive viewer: play, step and scrub through a simulation in a window.
 
-Keys: ``space`` plays and pauses, ``Right`` / ``Left`` step forward and back through the
-output times, ``Home`` / ``End`` jump to the first and the last computed one, ``t`` and
-``o`` switch to the top and the oblique camera, ``a`` shows or hides the arrival-time map,
-``s`` saves a screenshot into the working folder, ``q`` closes the window. A right click on
-the lake tells the point's lon/lat, whether it is covered and when the bloom reached it. A
-slider scrubs through time; a chart plots the covered area over time as it is computed.
+Keys (:data:`KEYS`; ``h`` shows them in the window): ``space`` plays and pauses, ``+`` /
+``-`` play faster and slower, ``Right`` / ``Left`` step forward and back through the output
+times, ``Home`` / ``End`` jump to the first and the last one (``End`` computes what is
+missing, with its progress on screen), ``t`` and ``o`` switch to the top and the oblique
+camera, ``r`` resets the camera to the current one, ``a`` shows or hides the arrival-time
+map, ``s`` saves a screenshot into the working folder, ``q`` closes the window. VTK's own
+keys that would change the scene (``w`` wireframe, ``p`` pick box, ``f`` fly to, ``3``
+stereo, ``e`` exit, ``j`` joystick ...) and PyVista's (``v`` isometric view, ``+`` / ``-``
+line width) are off. A right click on the lake tells the point's lon/lat, whether it is
+covered and when the bloom reached it. A slider scrubs through time; a chart plots the
+covered area over time as it is computed.
 
 What a key does is decided by :class:`Player`, which knows nothing of windows: it advances
 the simulation to each output time once, keeps a copy of phi there, and hands back cached
@@ -19,6 +24,7 @@ from __future__ import annotations
 import os
 import re
 import sys
+from collections.abc import Callable
 from datetime import timedelta
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -38,21 +44,35 @@ if TYPE_CHECKING:
 
 __all__ = ["KEYS", "Player", "Viewer", "check_display", "no_display_reason", "view"]
 
-#: Key (VTK key symbol) -> what it does, as shown in the window's help line.
+#: Key (VTK key symbol) -> what it does, as the help overlay (``h``) lists them.
 KEYS = {
     "space": "play / pause",
+    "plus": "play faster",
+    "minus": "play slower",
     "Right": "step forward",
     "Left": "step back",
-    "Home": "first",
-    "End": "last computed",
+    "Home": "first time",
+    "End": "last time (computes to the end)",
     "t": "top view",
     "o": "oblique view",
-    "s": "screenshot",
-    "a": "arrival map",
+    "r": "reset the view",
+    "a": "arrival map on / off",
+    "s": "save a screenshot",
+    "h": "this help on / off",
+    "q": "quit",
 }
-HELP = ("space play/pause   Left/Right step   t/o camera   a arrival map   s screenshot   "
-        "right-click a point   q quit")
-PLAY_INTERVAL_MS = 250
+#: Other key symbols that do what a key of :data:`KEYS` does (the keypad's, ``=`` for ``+``).
+ALIASES = {
+    "KP_Add": "plus",
+    "equal": "plus",
+    "KP_Subtract": "minus",
+    "KP_Home": "Home",
+    "KP_End": "End",
+    "KP_Right": "Right",
+    "KP_Left": "Left",
+}
+#: Frames per second the play speed keys choose from; the default is 4.
+PLAY_SPEEDS = (1, 2, 4, 8, 16)
 CHART_RGB = (0.10, 0.30, 0.36)
 
 
@@ -75,6 +95,9 @@ class Player:
         The case's output times, in seconds.
     watch : app.outputs.points.WatchPoints or None
         The case's watch points, followed as the simulation advances.
+    on_progress : callable or None
+        Called as ``on_progress(computed, total)`` after each output time computed (the
+        viewer shows it while ``End`` computes to the end).
     """
 
     def __init__(self, case: Case) -> None:
@@ -85,10 +108,10 @@ class Player:
         self._phi: list[np.ndarray] = []
         self._area: list[float] = []
         sim = case.simulation
-        self.watch = (WatchPoints.place(case.points, sim, case.projection)
-                      if case.points else None)
+        self.watch = WatchPoints.place(case.points, sim, case.projection) if case.points else None
         self.index = 0
         self.playing = False
+        self.on_progress: Callable[[int, int], None] | None = None
         self._compute(0)
 
     @property
@@ -106,11 +129,15 @@ class Player:
         while self.computed <= index:
             target = self.times[self.computed]
             if target > sim.time:
-                sim.advance(float(target - sim.time),
-                            on_step=None if self.watch is None else self.watch.update)
+                sim.advance(
+                    float(target - sim.time),
+                    on_step=None if self.watch is None else self.watch.update,
+                )
             # float32 is plenty for display and halves the cache
             self._phi.append(np.array(sim.phi, dtype=np.float32, copy=True))
             self._area.append(float(sim.covered_area()))
+            if self.on_progress is not None:
+                self.on_progress(self.computed, self.times.size)
 
     def state(self) -> tuple[np.ndarray, float, float]:
         """Return the shown state: phi (ny, nx), time in seconds, covered area in m^2."""
@@ -215,7 +242,7 @@ class Player:
         if key == "Home":
             return self.go(0)
         if key == "End":
-            return self.go(self.computed - 1)
+            return self.go(self.last)
         return False
 
 
@@ -241,6 +268,10 @@ class Viewer:
         The state.
     scene : Scene
         The picture.
+    speed : int
+        Play speed in output times per second, one of :data:`PLAY_SPEEDS`.
+    help_shown : bool
+        Whether the help overlay is shown.
     """
 
     def __init__(
@@ -253,31 +284,91 @@ class Viewer:
         self.case = case
         self.player = Player(case)
         self.screenshot_dir = Path.cwd() if screenshot_dir is None else Path(screenshot_dir)
-        self.scene = Scene(case, off_screen=off_screen)
+        self.scene = Scene(case, off_screen=off_screen, bottom=0.075)
         self.scene.watch = self.player.watch
         self.plotter = self.scene.plotter
         self._timer_id: int | None = None
+        self.speed = PLAY_SPEEDS[2]
+        self.help_shown = False
         self._add_chart()
         self._add_slider()
         size = case.render.size
-        helper = self.plotter.add_text(
-            HELP, position=(0.015, 0.015), viewport=True, color=(0.1, 0.1, 0.12), name="help"
+        self._status = self.plotter.add_text(
+            "", position=(0.015, 0.012), viewport=True, color=(0.1, 0.1, 0.12), name="status"
         )
-        helper.prop.font_size = max(8, int(round(size[1] / 60)))
-        for key in KEYS:
-            self.plotter.add_key_event(key, lambda key=key: self.press(key))
+        self._status.prop.font_size = max(8, int(round(size[1] / 60)))
+        self._help = self.plotter.add_text(
+            self.help_text(),
+            position=(0.5, 0.5),
+            viewport=True,
+            color=(0.1, 0.1, 0.12),
+            name="help",
+        )
+        self._help.prop.font_size = max(9, int(round(size[1] / 45)))
+        self._help.prop.justification_horizontal = "center"
+        self._help.prop.justification_vertical = "center"
+        self._help.prop.font_family = "courier"
+        self._help.prop.background_color = (1.0, 1.0, 1.0)
+        self._help.prop.background_opacity = 0.88
+        self._help.SetVisibility(False)
+        self._safe_keys()
         self._picked = self.plotter.add_text(
-            "", position=(0.015, 0.06), viewport=True, color=(0.1, 0.1, 0.12), name="picked"
+            "", position=(0.015, 0.045), viewport=True, color=(0.1, 0.1, 0.12), name="picked"
         )
         self._picked.prop.font_size = max(8, int(round(size[1] / 55)))
+        self.player.on_progress = self._progress
         if not off_screen:
             self.plotter.enable_point_picking(
-                callback=self.pick, picker="cell", show_message=False, show_point=False,
+                callback=self.pick,
+                picker="cell",
+                show_message=False,
+                show_point=False,
                 left_clicking=False,
             )
         self.refresh()
 
     # -- widgets ------------------------------------------------------------------------
+
+    def _safe_keys(self) -> None:
+        """Bind :data:`KEYS`; turn off VTK's and PyVista's keys that would wreck the scene.
+
+        VTK's interactor style acts on the character event (``w`` wireframe, ``p`` pick, ``e``
+        exit ...): an observer ahead of it stops every character but ``q`` (quit). PyVista's
+        own keys (``v``, ``b``, ``C``, ``+`` / ``-``) are cleared and ours bound instead.
+        """
+        iren = self.plotter.iren
+        if iren is None:
+            return
+        iren.clear_key_event_callbacks()
+        for key in (*KEYS, *ALIASES):
+            if key != "q":
+                iren.add_key_event(key, lambda key=key: self.press(key))
+
+        def stop(caller, _event) -> None:
+            if caller.GetKeySym() != "q":
+                caller.GetCommand(tag).SetAbortFlag(1)
+
+        tag = iren.interactor.AddObserver("CharEvent", stop, 100.0)
+
+    def help_text(self) -> str:
+        """Return the help overlay's text: every key of :data:`KEYS` and the mouse."""
+        names = {"space": "space", "plus": "+", "minus": "-"}
+        lines = [f"{names.get(key, key):>6}  {what}" for key, what in KEYS.items()]
+        lines += ["", " mouse  left drag turns, wheel zooms,", "        right click tells a point"]
+        width = max(len(line) for line in lines)
+        return "\n".join(line.ljust(width) for line in lines)  # monospace: a neat column
+
+    def status_text(self) -> str:
+        """Return the status line: playing or paused, the play speed, how to get help."""
+        state = "> playing" if self.player.playing else "|| paused"
+        return f"{state}   {self.speed} frames/s   (+/- speed, h help)"
+
+    def _progress(self, computed: int, total: int) -> None:
+        if computed < total:
+            self._status.input = f"computing output time {computed + 1} of {total} ..."
+        else:
+            self._status.input = self.status_text()
+        self.plotter.render()
 
     def _add_chart(self) -> None:
         hours = self.player.times / 3600.0
@@ -329,6 +420,7 @@ class Viewer:
         top = float(km2.max()) if km2.size else 0.0
         self.chart.y_range = [0.0, top * 1.15 if top > 0 else 1.0]
         self.slider.GetRepresentation().SetValue(time / 3600.0)
+        self._status.input = self.status_text()
         self.plotter.render()
 
     def press(self, key: str) -> None:
@@ -337,10 +429,24 @@ class Viewer:
         Parameters
         ----------
         key : str
-            A VTK key symbol of :data:`KEYS`.
+            A VTK key symbol of :data:`KEYS` or :data:`ALIASES`; others do nothing.
         """
-        if key == "t" or key == "o":
-            self.scene.set_camera("top" if key == "t" else "oblique")
+        key = ALIASES.get(key, key)
+        if key in ("t", "o", "r"):
+            preset = {"t": "top", "o": "oblique"}.get(key, self.scene.camera)
+            self.scene.set_camera(preset)
+            self.plotter.render()
+            return
+        if key == "h":
+            self.help_shown = not self.help_shown
+            self._help.SetVisibility(self.help_shown)
+            self.plotter.render()
+            return
+        if key in ("plus", "minus"):
+            k = PLAY_SPEEDS.index(self.speed) + (1 if key == "plus" else -1)
+            self.speed = PLAY_SPEEDS[min(max(k, 0), len(PLAY_SPEEDS) - 1)]
+            self._restart_timer()
+            self._status.input = self.status_text()
             self.plotter.render()
             return
         if key == "a":
@@ -362,7 +468,7 @@ class Viewer:
         changed = self.player.press(key)
         if key == "space":
             self._sync_timer()
-        if changed:
+        if changed or key == "space":
             self.refresh()
 
     def pick(self, point) -> str:
@@ -380,8 +486,7 @@ class Viewer:
         """
         case = self.case
         x, y = float(point[0]), float(point[1])
-        lon, lat = (float(v[0]) for v in case.projection.inverse(np.array([x]),
-                                                                  np.array([y])))
+        lon, lat = (float(v[0]) for v in case.projection.inverse(np.array([x]), np.array([y])))
         phi, time, _ = self.player.state()
         domain = case.domain
         dx, dy = domain.spacing
@@ -420,10 +525,17 @@ class Viewer:
         if iren is None or self.plotter.off_screen:
             return
         if self.player.playing and self._timer_id is None:
-            self._timer_id = iren.create_timer(PLAY_INTERVAL_MS, repeating=True)
+            self._timer_id = iren.create_timer(int(round(1000 / self.speed)), repeating=True)
         elif not self.player.playing and self._timer_id is not None:
             iren.destroy_timer(self._timer_id)
             self._timer_id = None
+
+    def _restart_timer(self) -> None:
+        iren = self.plotter.iren
+        if self._timer_id is not None and iren is not None:
+            iren.destroy_timer(self._timer_id)
+            self._timer_id = None
+        self._sync_timer()
 
     def save_screenshot(self) -> Path:
         """Save the window's picture as a PNG in :attr:`screenshot_dir`; return its path.

@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import json
 import xml.etree.ElementTree as ET
+from datetime import UTC, datetime, timedelta, timezone
 
 import numpy as np
 import pytest
@@ -58,10 +59,14 @@ def identity(x, y):
 
 
 def test_area_csv():
-    text = export.area_csv([0, 3600], [1e6, 2.5e6], 1e8)
+    start = datetime(2021, 5, 30, 8, 0, tzinfo=timezone(timedelta(hours=8)))
+    text = export.area_csv([0, 3600], [1e6, 2.5e6], 1e8, start)
     lines = text.splitlines()
-    assert lines[0] == "time_s,area_m2,area_km2,percent_of_lake"
-    assert lines[2] == "3600,2500000.000000,2.500000,2.500000"
+    assert lines[0] == "time_s,time,area_m2,area_km2,percent_of_lake"
+    assert lines[2] == "3600,2021-05-30T09:00:00+08:00,2500000.000000,2.500000,2.500000"
+    assert datetime.fromisoformat(lines[2].split(",")[1]) == start + timedelta(hours=1)
+    naive = export.area_csv([90], [0.0], 1e8, datetime(2024, 7, 1, 6, 0))
+    assert naive.splitlines()[1].startswith("90,2024-07-01T06:01:30,")  # no zone: no offset
 
 
 def test_disc_polygon_matches_the_circle():
@@ -232,6 +237,39 @@ def test_percent_of_lake_is_at_most_100():
     domain = solver.Domain(solid, 25.0)
     sim = solver.Simulation(domain, np.full(solid.shape, -1e3), growth=0.01)
     sim.advance(600.0)
-    text = export.area_csv([600.0], [sim.covered_area()], domain.water_area())
-    percent = float(text.splitlines()[1].split(",")[3])
+    start = datetime(2024, 1, 1, tzinfo=UTC)
+    text = export.area_csv([600.0], [sim.covered_area()], domain.water_area(), start)
+    percent = float(text.splitlines()[1].split(",")[4])
     assert percent == pytest.approx(100.0, abs=1e-6)
+
+
+def test_vtk_files_carry_their_georeference(tmp_path):
+    import pyproj
+
+    import gis
+    import solver
+    from app.case import Case
+    from app.run import snapshot
+
+    projection = gis.Projection(120.2, 31.2)
+    domain = solver.Domain(np.zeros((30, 40), bool), 100.0, origin=(-2000.0, -1500.0))
+    sim = solver.Simulation(domain, solver.seeds_to_phi(domain, [(0.0, 0.0, 500.0)]))
+    case = Case(
+        "t",
+        sim,
+        projection,
+        domain.water_area(),
+        np.array([0.0, 60.0]),
+        datetime(2024, 7, 1, tzinfo=UTC),
+    )
+    export.write_image(tmp_path / "phi.vti", snapshot(case))
+    grid = pv.read(tmp_path / "phi.vti")
+    assert np.allclose(grid.field_data["centre_lonlat"], [120.2, 31.2])
+    crs = pyproj.CRS.from_wkt(str(grid.field_data["crs_wkt"][0]))
+    to_crs = pyproj.Transformer.from_crs(4326, crs, always_xy=True)
+    corners = np.asarray(grid.field_data["corners_lonlat"])
+    x, y = to_crs.transform(corners[:, 0], corners[:, 1])
+    x0, x1, y0, y1 = grid.bounds[:4]
+    assert np.allclose(x, [x0, x1, x1, x0], atol=0.01) and np.allclose(
+        y, [y0, y0, y1, y1], atol=0.01
+    )

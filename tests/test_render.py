@@ -240,6 +240,7 @@ def test_no_bloom_no_green():
     s = Scene(make_case(radius=None))
     try:
         assert s.front.n_points == 0
+        s.plotter.actors["furniture legend"].VisibilityOff()  # its bloom swatch is green
         assert not bloom_mask(s.screenshot()).any()
         assert "0.00 km" in s._text.input
     finally:
@@ -313,3 +314,18 @@ def test_caption_names_the_time_zone_of_an_aware_start():
     case = make_case()
     case = replace(case, start=datetime(2021, 5, 30, 8, 0, tzinfo=timezone(timedelta(hours=8))))
     assert "2021-05-30 09:00 UTC+08:00" in caption(case, 3600.0, 0.0)
+
+
+def test_a_terrain_finer_than_the_frame_is_drawn_coarser():
+    case = make_case(size=(160, 120))  # 19,200 pixels: at most 4,800 terrain nodes drawn
+    case.terrain = make_terrain(case)  # 100 x 75 = 7,500 nodes
+    s = Scene(case)
+    try:
+        mesh = s.plotter.actors["terrain"].mapper.dataset
+        assert mesh.n_points <= 160 * 120 // 4
+        assert np.allclose(mesh.bounds[:4], case.terrain.bounds[:4])  # the same extent
+        image = s.screenshot()
+        bloom, clear, land = regions(s)
+        assert bloom_mask(sample(s, image, bloom)[None])[0].mean() > 0.9
+    finally:
+        s.close()

@@ -8,7 +8,7 @@ from test_render import DX, GROWTH, RADIUS, make_case
 
 import app.viewer
 from app.errors import DisplayError
-from app.viewer import KEYS, Player, Viewer, view
+from app.viewer import KEYS, PLAY_SPEEDS, Player, Viewer, view
 
 # output times 0, 1000, ..., 4000 s (make_case)
 
@@ -65,7 +65,8 @@ def test_cached_states_are_copies(player):
 def test_home_end_and_seek(player):
     player.go(3)
     assert player.press("Home") and player.index == 0
-    assert player.press("End") and player.index == 3  # the last computed
+    assert player.press("End") and player.index == player.last  # computed to the end
+    assert player.computed == player.times.size
     assert player.seek(1400.0) and player.index == 1
     assert player.seek(1e9) and player.index == player.last
 
@@ -178,7 +179,22 @@ def test_camera_keys(viewer):
 
 
 def test_every_key_is_documented():
-    assert set(KEYS) == {"space", "Right", "Left", "Home", "End", "t", "o", "s", "a"}
+    assert set(KEYS) == {
+        "space",
+        "plus",
+        "minus",
+        "Right",
+        "Left",
+        "Home",
+        "End",
+        "t",
+        "o",
+        "r",
+        "a",
+        "s",
+        "h",
+        "q",
+    }
 
 
 def test_s_creates_the_screenshot_folder(tmp_path, capsys):
@@ -190,3 +206,81 @@ def test_s_creates_the_screenshot_folder(tmp_path, capsys):
         v.close()
     (path,) = shots.glob("*.png")
     assert capsys.readouterr().out.strip() == f"screenshot saved to {path}"
+
+
+def test_end_computes_to_the_end_telling_its_progress(player):
+    seen = []
+    player.on_progress = lambda done, total: seen.append((done, total))
+    assert player.press("End") and player.index == player.last
+    assert seen == [(k, 5) for k in range(2, 6)]
+
+
+@pytest.mark.plotting
+def test_end_in_the_viewer_shows_the_last_time(viewer):
+    viewer.press("End")
+    assert viewer.player.index == viewer.player.last
+    assert "07:06" in viewer.scene._text.input
+    assert viewer._status.input == viewer.status_text()
+
+
+@pytest.mark.plotting
+def test_vtk_keys_that_wreck_the_scene_are_off(viewer):
+    iren = viewer.plotter.iren
+    # VTK's style acts on characters only in a window (test_viewer_window checks that);
+    # off-screen, the filter ahead of it is there and PyVista's keys are gone
+    assert iren.interactor.HasObserver("CharEvent")
+    before = viewer.scene.screenshot()
+    for key in "wpf3ejvb":
+        iren._simulate_keypress(key)  # the character event VTK's interactor style acts on
+        iren.interactor.SetKeySym(key)
+        iren.interactor.KeyPressEvent()  # the key event PyVista's own keys hang on
+    meshes = [
+        a
+        for a in viewer.plotter.actors.values()
+        if hasattr(a, "GetProperty") and hasattr(a.GetProperty(), "GetRepresentationAsString")
+    ]
+    assert len(meshes) >= 4
+    assert {a.GetProperty().GetRepresentationAsString() for a in meshes} == {"Surface"}
+    assert viewer.scene.camera == "top" and viewer.plotter.parallel_projection
+    assert np.array_equal(viewer.scene.screenshot(), before)
+
+
+@pytest.mark.plotting
+def test_r_resets_the_view(viewer):
+    camera = viewer.plotter.camera
+    start = camera.position
+    camera.roll += 30.0
+    camera.zoom(2.0)
+    viewer.press("r")
+    assert np.allclose(camera.position, start) and camera.roll == pytest.approx(0.0, abs=1e-6)
+
+
+@pytest.mark.plotting
+def test_h_shows_the_help_with_every_key(viewer):
+    assert not viewer.help_shown and not viewer._help.GetVisibility()
+    plain = viewer.scene.screenshot()
+    viewer.press("h")
+    assert viewer.help_shown and viewer._help.GetVisibility()
+    for what in KEYS.values():
+        assert what in viewer._help.input
+    assert np.abs(viewer.scene.screenshot().astype(int) - plain).sum() > 0
+    viewer.press("h")
+    assert not viewer._help.GetVisibility()
+    assert np.array_equal(viewer.scene.screenshot(), plain)
+
+
+@pytest.mark.plotting
+def test_play_speed_and_indicator(viewer):
+    assert viewer.speed == 4 and "paused" in viewer._status.input
+    viewer.press("plus")
+    viewer.press("KP_Add")
+    assert viewer.speed == 16 and "16 frames/s" in viewer._status.input
+    viewer.press("plus")
+    assert viewer.speed == PLAY_SPEEDS[-1]
+    for _ in range(6):
+        viewer.press("minus")
+    assert viewer.speed == PLAY_SPEEDS[0]
+    viewer.press("space")
+    assert viewer.player.playing and "playing" in viewer._status.input
+    viewer.press("space")
+    assert "paused" in viewer._status.input

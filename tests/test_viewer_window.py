@@ -197,3 +197,26 @@ def test_keys_in_a_real_window(window, tmp_path):
     assert window.close() == 0
     assert (tmp_path / "viewer.out").read_text().endswith("viewer closed\n")
     assert "Traceback" not in (tmp_path / "viewer.err").read_text()
+
+
+@pytest.mark.slow
+def test_vtk_keys_leave_the_scene_and_h_shows_the_help_in_a_real_window(window, tmp_path):
+    _, first = window.screenshot()
+    # VTK's wireframe, pick, fly-to, stereo, joystick and exit keys, PyVista's isometric view
+    window.key("w", "p", "f", "3", "j", "e", "v", "b")
+    _, after = window.screenshot()
+    assert window.process.poll() is None  # `e` did not close the window
+    assert np.abs(after.astype(int) - first).mean() < 0.5  # no wireframe, same camera
+    assert bloom_mask(after).sum() == pytest.approx(bloom_mask(first).sum(), rel=0.02)
+
+    window.key("h")
+    _, helped = window.screenshot()
+    middle = (slice(60, 180), slice(80, 240))
+    paper = (helped[middle].min(axis=-1) > 225).mean()
+    assert paper > 0.3 > (first[middle].min(axis=-1) > 225).mean()  # the help's white panel
+    window.key("h", "End")
+    path, last = window.screenshot()
+    assert path.name.endswith("-0706.png")  # End computed to the last output time
+    assert bloom_mask(last).sum() > bloom_mask(first).sum()
+    assert window.close() == 0
+    assert "Traceback" not in (tmp_path / "viewer.err").read_text()

@@ -398,15 +398,12 @@ class LonLatGrid:
 
 
 def _read_asc(path: Path) -> LonLatGrid:
-    # gis reads ESRI ASCII grids (header, NODATA, north-first rows); here it must be lon/lat
+    # gis reads ESRI ASCII grids with GDAL (header checked, NODATA, .prj); it must be lon/lat
     raster = gis.read_dem(path)
     if not raster.crs.is_geographic:
         raise ScenarioError(
             f"{path}: the grid is in {raster.crs.name}; give it in lon/lat degrees (WGS84)"
         )
-    for key, value in (("xllcorner", raster.x0), ("yllcorner", raster.y0)):
-        if not np.isfinite(value):
-            raise ScenarioError(f"{path}: the header's {key} is {value}; give it in degrees")
     ny, nx = raster.values.shape
     lon = raster.x0 + raster.dx * np.arange(nx)
     lat = raster.y0 + raster.dy * np.arange(ny)

@@ -239,21 +239,30 @@ TIE = (0.0, 0.0, 0.0, 120.0, 31.0, 0.0)
 def test_geotiff_with_damaged_georeference(tmp_path, tags):
     # GDAL drops a damaged geotransform: no DEM, and an image that is not georeferenced
     path = write_tiff(tmp_path / "dem.tif", tags)
-    with pytest.raises(GISError, match=r"dem\.tif: not a one-band georeferenced DEM .*no "
-                                       r"geotransform"):
+    with pytest.raises(
+        GISError,
+        match=r"dem\.tif: not a one-band georeferenced DEM .*no "
+        r"geotransform",
+    ):
         gis.read_dem(path)
     assert not gis.read_image(path).georeferenced
 
 
 def test_geotiff_with_an_unknown_epsg_code(tmp_path):
-    path = write_tiff(tmp_path / "dem.tif", {
-        33550: ((0.1, 0.1, 0.0), TiffTags.DOUBLE),
-        33922: (TIE, TiffTags.DOUBLE),
-        34735: ((1, 1, 0, 1, 2048, 0, 1, 9), TiffTags.SHORT),
-    })
+    path = write_tiff(
+        tmp_path / "dem.tif",
+        {
+            33550: ((0.1, 0.1, 0.0), TiffTags.DOUBLE),
+            33922: (TIE, TiffTags.DOUBLE),
+            34735: ((1, 1, 0, 1, 2048, 0, 1, 9), TiffTags.SHORT),
+        },
+    )
     for read in (gis.read_dem, gis.read_image):
-        with pytest.raises(GISError, match=r"dem\.tif: the coordinate reference system .* "
-                                           r"cannot be converted to lon/lat"):
+        with pytest.raises(
+            GISError,
+            match=r"dem\.tif: the coordinate reference system .* "
+            r"cannot be converted to lon/lat",
+        ):
             read(path)
 
 
@@ -289,6 +298,19 @@ def test_crs_without_a_way_to_lonlat(tmp_path, small_grid):
             HEADER.replace("cellsize 0.1", "cellsize 0,1"),
             r"the header's cellsize '0,1' is not a number",
         ),
+        (
+            HEADER.replace("cellsize 0.1", "cellsize -0.1"),
+            r"the header's ncols 3, nrows 3, cellsize -0\.1 do not make a grid",
+        ),
+        # GDAL would put these at (0, 0) or truncate them without a word
+        (
+            HEADER.replace("yllcorner", "yllcenter"),
+            r"the header mixes xllcorner and yllcenter; give xllcorner and yllcorner",
+        ),
+        (
+            HEADER.replace("cellsize 0.1", "dx 0.1\ndy 0"),
+            r"the header's ncols 3, nrows 3, dx 0\.1, dy 0 do not make a grid",
+        ),
     ],
     ids=[
         "ncols-nan",
@@ -298,6 +320,9 @@ def test_crs_without_a_way_to_lonlat(tmp_path, small_grid):
         "xll-nan",
         "cell-inf",
         "comma",
+        "cell-negative",
+        "corner-and-centre",
+        "dy-zero",
     ],
 )
 def test_esri_ascii_header_values(tmp_path, header, message):
@@ -305,6 +330,32 @@ def test_esri_ascii_header_values(tmp_path, header, message):
     path.write_text(header + "1 2 3\n4 5 6\n7 8 9\n")
     with pytest.raises(GISError, match=r"grid\.asc: " + message):
         gis.read_dem(path)
+
+
+@pytest.mark.parametrize(
+    ("values", "message"),
+    [
+        ("1 2 3\n4 5 6\n7 8\n", r"the header says 3 x 3 values, the file has 8"),
+        ("1 2 3\n4 5 6\n7 8 9\n10\n", r"the header says 3 x 3 values, the file has 10"),
+        ("1 2 3\n4 x 6\n7 8 9\n", r"the grid's value 'x' is not a number; mark missing"),
+        ("1,5 2 3\n4 5 6\n7 8 9\n", r"the grid's value '1,5' is not a number"),
+    ],
+    ids=["short-last-row", "extra-value", "word", "decimal-comma"],
+)
+def test_esri_ascii_values_gdal_would_misread(tmp_path, values, message):
+    # GDAL's AAIGrid driver reads a missing last value or a word as 0 and ignores extra ones
+    path = tmp_path / "grid.asc"
+    path.write_text(HEADER + values)
+    with pytest.raises(GISError, match=r"grid\.asc: " + message):
+        gis.read_dem(path)
+
+
+def test_esri_ascii_with_a_prj_gdal_cannot_parse(tmp_path):
+    # GDAL ignores it (the grid would silently be lon/lat): pyproj's reading says why
+    (tmp_path / "dem.asc").write_text(HEADER + "1 2 3\n4 5 6\n7 8 9\n")
+    (tmp_path / "dem.prj").write_text("Transverse Mercator, zone 51")
+    with pytest.raises(GISError, match=r"dem\.prj: unknown projection 'Transverse Mercator"):
+        gis.read_dem(tmp_path / "dem.asc")
 
 
 def test_esri_ascii_data_row_of_nan_is_data_not_header(tmp_path):
@@ -358,8 +409,24 @@ def test_the_run_prints_what_was_repaired_in_the_outline(tmp_path, capsys):
     spiked = [[120.0, 31.0], [120.1, 31.0], [120.1, 31.05], [120.2, 31.05], [120.1, 31.05]]
     spiked += [[120.1, 31.1], [120.0, 31.1], [120.0, 31.0]]
     lake = geojson(tmp_path, [spiked])
-    rc = main(["run", "--lake", str(lake), "--cells", "40", "--duration", "1 h", "--frames",
-               "2", "--size", "160x120", "--quiet", "--out", str(tmp_path / "out")])
+    rc = main(
+        [
+            "run",
+            "--lake",
+            str(lake),
+            "--cells",
+            "40",
+            "--duration",
+            "1 h",
+            "--frames",
+            "2",
+            "--size",
+            "160x120",
+            "--quiet",
+            "--out",
+            str(tmp_path / "out"),
+        ]
+    )
     assert rc == 0
     out = capsys.readouterr().out
     assert f"bloomfront: {lake}: repaired the polygon (a ring " in out

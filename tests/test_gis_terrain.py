@@ -140,17 +140,42 @@ def test_terrain_heights_above_the_lake_level(tmp_path, epsg):
     assert grid.points[:, 2] == pytest.approx(2.0 * h.ravel())
 
 
+@pytest.mark.parametrize(
+    ("origin", "x0", "y0"),
+    [
+        ("xllcorner 119.9\nyllcorner 30.9\ncellsize 0.1\n", 119.95, 30.95),
+        ("xllcenter 119.9\nyllcenter 30.9\ndx 0.1\ndy 0.1\n", 119.9, 30.9),
+    ],
+    ids=["corner", "centre-dx-dy"],
+)
+def test_esri_ascii_georeference(tmp_path, origin, x0, y0):
+    path = tmp_path / "grid.asc"
+    path.write_text(f"ncols 3\nnrows 2\n{origin}NODATA_value -9999\n1.123456789 2 -9999\n4 5 6\n")
+    dem = read_dem(path)
+    assert (dem.x0, dem.y0, dem.dx, dem.dy) == pytest.approx((x0, y0, 0.1, 0.1))
+    assert dem.crs.to_epsg() == 4326 and dem.rotation is None
+    assert dem.values.dtype == np.float64 and dem.values.shape == (2, 3)
+    assert dem.values[0] == pytest.approx([4, 5, 6])  # row 0 south
+    assert dem.values[1, 0] == pytest.approx(1.123456789, abs=1e-12)  # not float32
+    assert np.isnan(dem.values[1, 2])
+
+
 def test_hgt_tile(tmp_path):
-    n = 121
+    n = 1201  # a 3 arc-second tile: GDAL's SRTMHGT driver opens the sizes SRTM has
     lat = 31 + 1 - np.arange(n) / (n - 1)  # row 0 north
     values = np.repeat((10 + 100 * (lat - 31))[:, None], n, axis=1).astype(">i2")
     values[0, 0] = -32768
     path = tmp_path / "N31E120.hgt"
     values.tofile(path)
     dem = read_dem(path)
-    assert (dem.x0, dem.y0, dem.dx) == pytest.approx((120.0, 31.0, 1 / 120))
+    assert (dem.x0, dem.y0, dem.dx, dem.dy) == pytest.approx((120.0, 31.0, 1 / 1200, 1 / 1200))
+    assert dem.values.shape == (n, n) and dem.crs.to_epsg() == 4326
     assert np.isnan(dem.values[-1, 0])  # north-west corner
     assert dem.sample(np.array([120.5]), np.array([31.5]))[0] == pytest.approx(60.0, abs=1)
+    # south and west tiles are placed by their name too
+    south_west = tmp_path / "S05W075.hgt"
+    south_west.write_bytes(path.read_bytes())
+    assert (read_dem(south_west).x0, read_dem(south_west).y0) == pytest.approx((-75.0, -5.0))
     sq = np.array([[120.4, 31.4], [120.6, 31.4], [120.6, 31.6], [120.4, 31.6]])
     outline = Outline(((sq, ()),), source="sq")
     p = Projection.for_outline(outline)
@@ -179,9 +204,13 @@ def test_dem_errors(tmp_path, square_grid):
     (tmp_path / "x.tif").write_bytes(b"II*\x00")
     with pytest.raises(GISError, match=r"x\.tif: cannot read the raster"):
         read_dem(tmp_path / "x.tif")
+    # GDAL does not say whether the name or the size is wrong: the message names both
     (tmp_path / "tile.hgt").write_bytes(b"\x00" * 8)
-    with pytest.raises(GISError, match=r"tile\.hgt: an SRTM tile must be named"):
+    with pytest.raises(GISError, match=r"tile\.hgt: cannot read .*an SRTM tile must be named"):
         read_dem(tmp_path / "tile.hgt")
+    (tmp_path / "N31E120.hgt").write_bytes(b"\x00" * 2 * 121 * 121)
+    with pytest.raises(GISError, match=r"N31E120\.hgt: cannot read .*1201 x 1201 or 3601"):
+        read_dem(tmp_path / "N31E120.hgt")
     far = tmp_path / "far.asc"
     far.write_text("ncols 2\nnrows 2\nxllcenter 10\nyllcenter 10\ncellsize 1\n1 2\n3 4\n")
     with pytest.raises(GISError, match=r"the DEM has no data on the land"):

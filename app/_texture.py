@@ -3,18 +3,25 @@
 The image is laid over the water as a 2D texture. Its texels sit on the grid's nodes and
 ``upsample - 1`` texels in between, so texel (p, q) lies at
 ``x = origin_x + p * dx / upsample`` and ``y = origin_y + q * dy / upsample``; row 0 is the
-southern edge (y up, as in the grid). Colour comes from a fixed procedural algae noise tinted
-with the bloom colour and is computed once; only the alpha channel follows phi.
+southern edge (y up, as in the grid). Colour comes from a procedural algae noise tinted with
+the bloom colour, a tile that repeats seamlessly and is computed once; the alpha channel
+follows phi, and the colour is shifted with the patch's drift (:meth:`BloomImage.update`),
+so that the texture moves with the patch instead of sliding under it.
 """
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
-__all__ = ["BloomImage", "algae_rgb", "upsample_factor"]
+__all__ = ["TILE", "BloomImage", "algae_rgb", "upsample_factor"]
 
 _MAX_TEXELS = 1024
 _MAX_UPSAMPLE = 8
+#: Side of the seamless texture tile in texels (a multiple of every noise wavelength).
+TILE = 768
+_WAVELENGTHS = ((48, 1.0), (24, 0.7), (12, 0.5), (6, 0.35), (3, 0.25))
 
 
 def upsample_factor(shape: tuple[int, int]) -> int:
@@ -45,26 +52,32 @@ def _bilinear(
     return along_x[j] * (1.0 - wy)[:, None] + along_x[j + 1] * wy[:, None]
 
 
-def _value_noise(shape: tuple[int, int], rng: np.random.Generator) -> np.ndarray:
-    """Smooth multi-octave value noise in [0, 1] of ``shape``, from a seeded generator."""
-    height, width = shape
-    total = np.zeros(shape)
+def _value_noise(size: int, rng: np.random.Generator) -> np.ndarray:
+    """Smooth multi-octave value noise in [0, 1], a seamless ``size`` x ``size`` tile."""
+    total = np.zeros((size, size))
     weight_sum = 0.0
-    for wavelength, weight in ((48, 1.0), (24, 0.7), (12, 0.5), (6, 0.35), (3, 0.25)):
-        coarse = rng.random((height // wavelength + 2, width // wavelength + 2))
-        rows = _weights(coarse.shape[0], wavelength)
-        cols = _weights(coarse.shape[1], wavelength)
-        layer = _bilinear(coarse, rows, cols)[:height, :width]
+    for wavelength, weight in _WAVELENGTHS:
+        n = size // wavelength
+        coarse = rng.random((n, n))
+        pos = np.arange(size) / wavelength
+        left = np.floor(pos).astype(np.intp)
+        w = pos - left
+        left, right = left % n, (left + 1) % n  # wrapped: the tile's edges meet
+        along_x = coarse[:, left] * (1.0 - w) + coarse[:, right] * w
+        layer = along_x[left] * (1.0 - w)[:, None] + along_x[right] * w[:, None]
         layer = layer * layer * (3.0 - 2.0 * layer)  # smoothstep: rounder blobs
         total += weight * layer
         weight_sum += weight
     total /= weight_sum
     low, high = total.min(), total.max()
-    return (total - low) / (high - low) if high > low else np.full(shape, 0.5)
+    return (total - low) / (high - low) if high > low else np.full(total.shape, 0.5)
 
 
 def algae_rgb(
-    shape: tuple[int, int], rgb: tuple[float, float, float], seed: int = 0
+    shape: tuple[int, int],
+    rgb: tuple[float, float, float],
+    seed: int = 0,
+    shift: tuple[int, int] = (0, 0),
 ) -> np.ndarray:
     """Make a deterministic algae-scum texture tinted with ``rgb``.
 
@@ -76,21 +89,36 @@ def algae_rgb(
         Bloom colour, each component in [0, 1].
     seed : int, optional
         Seed of the noise; the same seed gives the same image.
+    shift : tuple of int, optional
+        Texels (rows, columns) by which the pattern is moved: texel ``(r, c)`` shows what
+        texel ``(r - shift[0], c - shift[1])`` shows unshifted. The pattern repeats every
+        :data:`TILE` texels, seamlessly.
 
     Returns
     -------
     numpy.ndarray
         uint8 array (height, width, 3).
     """
+    tile = _algae_tile(tuple(float(c) for c in rgb), int(seed))
+    rows = (np.arange(shape[0]) - int(shift[0])) % TILE
+    cols = (np.arange(shape[1]) - int(shift[1])) % TILE
+    return tile[rows[:, None], cols[None, :]]
+
+
+@functools.lru_cache(maxsize=4)
+def _algae_tile(rgb: tuple[float, float, float], seed: int) -> np.ndarray:
+    """Make the seamless TILE x TILE algae texture (read-only; cached: frames shift it)."""
     rng = np.random.default_rng(seed)
-    brightness = _value_noise(shape, rng)
-    streaks = _value_noise(shape, rng)
+    brightness = _value_noise(TILE, rng)
+    streaks = _value_noise(TILE, rng)
     base = np.asarray(rgb, dtype=float)
     light = np.clip(base * np.array([1.25, 1.2, 0.9]) + np.array([0.05, 0.06, 0.0]), 0.0, 1.0)
     dark = base * np.array([0.55, 0.62, 0.55])
     mix = brightness[..., None] * 0.85 + 0.15 * streaks[..., None] ** 3
     colour = dark + (light - dark) * mix
-    return np.round(np.clip(colour, 0.0, 1.0) * 255.0).astype(np.uint8)
+    tile = np.round(np.clip(colour, 0.0, 1.0) * 255.0).astype(np.uint8)
+    tile.flags.writeable = False
+    return tile
 
 
 class BloomImage:
@@ -126,6 +154,9 @@ class BloomImage:
         self._edge = float(min(spacing))
         self._opacity = float(opacity)
         self._water = _bilinear(solid.astype(float), self._rows, self._cols) < 0.5
+        self._rgb = tuple(rgb)
+        self._texel = (spacing[1] / self.upsample, spacing[0] / self.upsample)
+        self.shift = (0, 0)
         self.rgba = np.zeros((*self.shape, 4), dtype=np.uint8)
         self.rgba[..., :3] = algae_rgb(self.shape, rgb)
 
@@ -133,12 +164,28 @@ class BloomImage:
         """Phi interpolated (bilinearly) at the texels, shape :attr:`shape`."""
         return _bilinear(np.asarray(phi, dtype=float), self._rows, self._cols)
 
-    def update(self, phi: np.ndarray) -> np.ndarray:
+    def update(self, phi: np.ndarray, drift: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
         """Recompute the alpha channel from ``phi`` (ny, nx), in place; return :attr:`rgba`.
 
         Alpha is 0 where phi > 0 and on land; where phi <= 0 it ramps from 10 % of the
         opacity at the front to the full opacity one cell inside.
+
+        Parameters
+        ----------
+        phi : numpy.ndarray
+            Level set (ny, nx).
+        drift : tuple of float, optional
+            How far (east, north metres) the water has carried the patch since the start:
+            the colour pattern is moved as far (to the nearest texel), so that it goes with
+            the patch.
         """
+        shift = (
+            int(round(float(drift[1]) / self._texel[0])),
+            int(round(float(drift[0]) / self._texel[1])),
+        )
+        if shift != self.shift:
+            self.rgba[..., :3] = algae_rgb(self.shape, self._rgb, shift=shift)
+            self.shift = shift
         at = self.phi_at_texels(phi)
         ramp = np.clip(0.1 + 0.9 * (-at / self._edge), 0.1, 1.0)
         alpha = np.where((at <= 0.0) & self._water, ramp * self._opacity, 0.0)

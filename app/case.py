@@ -8,6 +8,7 @@ from datetime import datetime
 
 import numpy as np
 import pyvista as pv
+import shapely
 
 import gis
 import solver
@@ -56,6 +57,12 @@ class Case:
     wind : callable or None
         ``wind(t) -> (speed m/s, direction from in degrees)`` for the wind arrow; None when
         the drift is no wind.
+    shore : shapely.MultiPolygon or None
+        The lake outline's water in the grid's metres (its rings projected, islands as
+        holes), which frames draw as the shore; None when the lake came from an image.
+    drift : tuple or callable
+        The drift the simulation was built with (``(ux, uy)`` in m/s, or ``drift(t)``);
+        the bloom's texture moves with it.
     """
 
     name: str
@@ -73,6 +80,8 @@ class Case:
     isochrone_every: float | None = None
     credits: tuple[str, ...] = ()
     wind: Callable[[float], tuple[float, float]] | None = None
+    shore: shapely.MultiPolygon | None = None
+    drift: object = (0.0, 0.0)
 
     @property
     def domain(self) -> solver.Domain:

@@ -127,6 +127,10 @@ def _add_options(p: argparse.ArgumentParser) -> None:
         help="number of output times (frames), from 0 to the duration",
     )
     p.add_argument("--size", metavar="WxH", help="frame size in pixels, such as 1280x960")
+    p.add_argument("--name", metavar="TEXT", help="the title of frames and of the viewer")
+    p.add_argument(
+        "--camera", choices=("oblique", "top"), help="the camera of frames and of the viewer"
+    )
     p.add_argument("--movie", type=Path, metavar="FILE", help="also write a movie (.mp4 or .gif)")
     p.add_argument("--fps", type=_positive_int, metavar="N", help="movie frames per second")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -162,6 +166,13 @@ def build_parser() -> argparse.ArgumentParser:
         description="Open the interactive viewer on a scenario.",
     )
     _add_options(view)
+    view.add_argument(
+        "--ensemble",
+        type=_folder,
+        metavar="DIR",
+        help="show the probability of cover of this 'bloomfront ensemble' output folder "
+        "(run with the same scenario and options)",
+    )
     from app.outputs import calibrate, score
 
     score.add_arguments(
@@ -248,11 +259,14 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
     if output:
         with _option(("--frames", "output.frames"), ("--fps", "output.fps"), ("--movie", "movie")):
             changes["output"] = dataclasses.replace(scenario.output, **output)
+    if args.name is not None:
+        changes["name"] = args.name
+    render = {} if args.camera is None else {"camera": args.camera}
     if args.size is not None:
         with _option(("--size", "--size")):
-            changes["render"] = dataclasses.replace(
-                scenario.render, size=parse_size(args.size, "--size")
-            )
+            render["size"] = parse_size(args.size, "--size")
+    if render:
+        changes["render"] = dataclasses.replace(scenario.render, **render)
     return scenario.replace(**changes) if changes else scenario
 
 
@@ -346,7 +360,15 @@ def _view(args: argparse.Namespace) -> int:
         if given is not None:
             raise _UsageError(f"{option} goes with 'bloomfront run' (the viewer writes no movie)")
     check_display()  # before the case is built, so that the error comes at once
-    view(build_case(scenario_from_args(args)), screenshot_dir=args.out)
+    ensemble = None
+    if args.ensemble is not None:
+        from app.ensemble.view import EnsembleView
+
+        ensemble = EnsembleView(args.ensemble)  # before the case too
+    case = build_case(scenario_from_args(args))
+    if ensemble is not None:
+        ensemble.check(case)
+    view(case, screenshot_dir=args.out, ensemble=ensemble)
     return 0
 
 

@@ -625,6 +625,9 @@ class RenderSpec(_Section):
         Draw the front line (phi = 0) over the bloom.
     credit : str, optional
         A credit line of the user's added to the data's (a satellite picture's, say).
+    anti_aliasing : bool
+        Smooth edges in frames (SSAA, the anti-aliasing OSMesa renders: about 0.3 s more a
+        1280x960 frame); false draws them faster, with jagged shores and lines.
     """
 
     SECTION: ClassVar[str] = "render"
@@ -637,6 +640,7 @@ class RenderSpec(_Section):
     furniture: bool = param(True, kind="bool")
     front: bool = param(True, kind="bool")
     credit: str | None = param(kind="str")
+    anti_aliasing: bool = param(True, kind="bool")
 
     def _validate(self) -> None:
         object.__setattr__(self, "size", parse_size(self.size))
@@ -655,19 +659,20 @@ class TerrainSpec(_Section):
     show : bool
         Draw terrain at all (false: flat land).
     dem : pathlib.Path, optional
-        Elevation model (ESRI ASCII grid .asc or SRTM .hgt, lon/lat); by default a
-        synthetic relief that rises away from the shore.
+        Elevation model (a GeoTIFF, an ESRI ASCII grid .asc or an SRTM .hgt tile; see
+        :func:`gis.read_dem`), drawn hillshaded; without one the land is flat.
     lake_level : float, optional
         The lake surface in the DEM's datum, metres (default: estimated from the shore).
     height : float
-        Hill height of the synthetic relief, metres.
+        Without a DEM, the hill height of a synthetic relief rising from the shore, metres;
+        0 (the default) draws flat land rather than invented hills.
     """
 
     SECTION: ClassVar[str] = "terrain"
     show: bool = param(True, kind="bool")
     dem: Path | None = param(kind="path")
     lake_level: float | None = param(unit="length", lo=-1000.0, hi=9000.0)
-    height: float = param(40.0, unit="length", lo=0.0, hi=9000.0)
+    height: float = param(0.0, unit="length", lo=0.0, hi=9000.0)
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 import pyvista as pv
+import shapely
 from scipy import ndimage
 
 from app._texture import BloomImage
@@ -23,7 +24,15 @@ from app.render.furniture import Furniture, elapsed
 if TYPE_CHECKING:
     from app.case import Case
 
-__all__ = ["CameraPreset", "Scene", "caption", "land_colors"]
+__all__ = [
+    "CameraPreset",
+    "Scene",
+    "caption",
+    "hillshade",
+    "land_colors",
+    "shore_lines",
+    "water_polygon",
+]
 
 CameraPreset = Literal["oblique", "top"]
 
@@ -33,9 +42,13 @@ BACKGROUND_RGB = (0.80, 0.86, 0.92)
 OBLIQUE_ELEVATION_DEG = 40.0
 OBLIQUE_VIEW_ANGLE_DEG = 30.0
 SKY_RGB = (0.45, 0.62, 0.85)
+SHORE_RGB = (0.16, 0.22, 0.27)
 TEXT_RGB = (0.08, 0.08, 0.10)
 POINT_RGB = (0.85, 0.10, 0.10)  # watch points: red, apart from bloom, water and land
 ARRIVAL_TITLE = "arrival (h)"
+#: Lines and points are drawn this many times wider than they look: SSAA (the
+#: anti-aliasing that OSMesa renders) draws at twice the resolution and scales them down.
+SSAA_WIDTH = 2.0
 # Height colour stops (metres above the water -> colour): sand, ochre, brown, rock, snow.
 _LAND_STOPS = (
     (0.0, (0.72, 0.67, 0.49)),
@@ -43,6 +56,13 @@ _LAND_STOPS = (
     (200.0, (0.50, 0.41, 0.30)),
     (800.0, (0.55, 0.52, 0.50)),
     (2000.0, (0.93, 0.93, 0.92)),
+)
+
+
+_SHADE_FLOOR = 0.45  # a hillshade's darkest, facing away from the light
+# the plain beyond a DEM: its lowest colour, shaded as flat ground is
+_FLAT_DEM_RGB = tuple(
+    np.array(_LAND_STOPS[0][1]) * (_SHADE_FLOOR + (1 - _SHADE_FLOOR) * np.sin(np.pi / 4))
 )
 
 
@@ -80,6 +100,35 @@ def land_colors(height: np.ndarray) -> np.ndarray:
     colours = np.array([c for _, c in _LAND_STOPS])
     rgb = np.stack([np.interp(height, stops, colours[:, k]) for k in range(3)], axis=-1)
     return np.round(rgb * 255.0).astype(np.uint8)
+
+
+def hillshade(surface: pv.PolyData, azimuth: float = 315.0, altitude: float = 45.0) -> np.ndarray:
+    """Lambertian shade of a surface lit from ``azimuth`` (degrees from north) and above.
+
+    The cartographer's hillshade: the cosine between each point's normal and the
+    direction of a sun at ``altitude`` degrees in the north-west by default.
+
+    Parameters
+    ----------
+    surface : pyvista.PolyData
+        The surface, z up (exaggerated as drawn).
+    azimuth, altitude : float, optional
+        Where the light comes from: degrees clockwise from north, and above the horizon.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shade in [0, 1] at each point: 1 facing the light, 0 facing away or in its shadow.
+    """
+    geometry = surface.copy(deep=False)
+    geometry.point_data.clear()  # normals of its own shape, not any it carries
+    normals = geometry.compute_normals(
+        cell_normals=False, split_vertices=False, consistent_normals=False
+    ).point_data["Normals"]
+    normals = normals * np.where(normals[:, 2:] < 0, -1.0, 1.0)  # all facing up
+    a, h = np.radians(azimuth), np.radians(altitude)
+    light = np.array([np.sin(a) * np.cos(h), np.cos(a) * np.cos(h), np.sin(h)])
+    return np.clip(normals @ light, 0.0, 1.0)
 
 
 def caption(case: Case, time: float, area_m2: float) -> str:
@@ -250,6 +299,107 @@ def _off_walls(line: pv.PolyData, clearance: np.ndarray, origin, spacing) -> pv.
     return pv.PolyData(points[used], lines=cells if len(pairs) else None)
 
 
+def water_polygon(shore: shapely.MultiPolygon, z: float) -> pv.PolyData:
+    """Triangulate the outline's water at height ``z``, islands left out.
+
+    A constrained Delaunay triangulation of the rings' own vertices: its edge is the
+    outline, not the grid's cells.
+
+    Parameters
+    ----------
+    shore : shapely.MultiPolygon
+        The water in the grid's metres (:attr:`app.case.Case.shore`).
+    z : float
+        Height of the surface.
+
+    Returns
+    -------
+    pyvista.PolyData
+        Triangles.
+    """
+    corners = shapely.get_coordinates(shapely.constrained_delaunay_triangles(shore))
+    corners = corners.reshape(-1, 4, 2)[:, :3].reshape(-1, 2)  # drop each closing vertex
+    n = len(corners) // 3
+    faces = np.column_stack([np.full(n, 3), np.arange(3 * n).reshape(n, 3)]).ravel()
+    return pv.PolyData(np.column_stack([corners, np.full(len(corners), z)]), faces=faces)
+
+
+def shore_lines(shore: shapely.MultiPolygon, z: float) -> pv.PolyData:
+    """Draw the outline's rings (shores and islands) as closed polylines at height ``z``.
+
+    Parameters
+    ----------
+    shore : shapely.MultiPolygon
+        The water in the grid's metres.
+    z : float
+        Height of the lines.
+
+    Returns
+    -------
+    pyvista.PolyData
+        One closed polyline per ring; its points are the rings' vertices, in order.
+    """
+    points, lines, start = [], [], 0
+    for polygon in shore.geoms:
+        for ring in (polygon.exterior, *polygon.interiors):
+            xy = np.asarray(ring.coords)[:-1]
+            points.append(xy)
+            lines += [len(xy) + 1, *range(start, start + len(xy)), start]
+            start += len(xy)
+    xy = np.vstack(points)
+    return pv.PolyData(np.column_stack([xy, np.full(len(xy), z)]), lines=lines)
+
+
+def carried(case: Case, times: np.ndarray) -> np.ndarray:
+    """How far the drift has carried the water since the start, at ``times``.
+
+    The drift averaged over the lake's water, integrated in time (trapezoids over a quarter
+    of the output interval); the bloom's texture moves this far, so that a drifting patch
+    carries its texture.
+
+    Parameters
+    ----------
+    case : Case
+        Its ``drift``, ``output_times`` and water.
+    times : numpy.ndarray
+        Seconds since the start.
+
+    Returns
+    -------
+    numpy.ndarray
+        (len(times), 2): east and north metres.
+    """
+    water = ~np.asarray(case.domain.solid, dtype=bool)
+    times = np.atleast_1d(np.asarray(times, dtype=float))
+
+    def mean(drift) -> np.ndarray:
+        return np.array(
+            [
+                float(np.mean(np.broadcast_to(np.asarray(u, float), water.shape)[water]))
+                for u in drift
+            ]
+        )
+
+    if not callable(case.drift):
+        return times[:, None] * mean(case.drift)[None, :]
+    end = float(max(case.output_times[-1], times.max(initial=0.0)))
+    samples = np.linspace(0.0, end, int(np.clip(4 * len(case.output_times), 2, 2001)))
+    velocity = np.array([mean(case.drift(float(t))) for t in samples])
+    steps = 0.5 * (velocity[1:] + velocity[:-1]) * np.diff(samples)[:, None]
+    distance = np.vstack([np.zeros(2), np.cumsum(steps, axis=0)])
+    return np.column_stack([np.interp(times, samples, distance[:, k]) for k in (0, 1)])
+
+
+def _widen(bounds, fraction: float) -> tuple[float, float, float, float]:
+    """Return shapely-style ``bounds`` (x0, y0, x1, y1) as (x0, x1, y0, y1), widened.
+
+    Each side moves out by ``fraction`` of the longer side.
+    """
+    x0, y0, x1, y1 = bounds
+    pad = fraction * max(x1 - x0, y1 - y0)
+    return x0 - pad, x1 + pad, y0 - pad, y1 + pad
+
+
 def _quad(bounds: tuple[float, float, float, float], z: float) -> pv.PolyData:
     x0, x1, y0, y1 = bounds
     points = np.array([[x0, y0, z], [x1, y0, z], [x1, y1, z], [x0, y1, z]], dtype=float)
@@ -268,6 +418,12 @@ class Scene:
     bottom : float, optional
         Fraction of the window's height that the furniture leaves free at the bottom (the
         viewer's status line).
+    panel : float, optional
+        Fraction of the window's width on the right that the cameras keep the lake out of
+        (the viewer's side panel of chart and slider).
+    anti_aliasing : bool, optional
+        Render with SSAA when ``render.anti_aliasing`` is on too (frames); the viewer turns
+        it off, as SSAA draws VTK's charts at half their place and size.
 
     Attributes
     ----------
@@ -277,6 +433,11 @@ class Scene:
         The RGBA image behind the bloom texture (``bloom.rgba``, rows south to north).
     front : pyvista.PolyData
         The phi = 0 isoline as drawn (updated in place).
+    past_fronts : pyvista.PolyData or None
+        Earlier fronts drawn as thin lines (:meth:`show_past_fronts`), None when hidden.
+    shore : pyvista.PolyData or None
+        The shore drawn from the lake outline (its projected rings), None without one
+        (a lake from an image: the shore is then the grid's, smoothed).
     watch : app.outputs.points.WatchPoints or None
         Followed watch points: their first arrival, shown beside each once reached (set by
         the run and the viewer; without it the points are marked with their names only).
@@ -287,8 +448,17 @@ class Scene:
         ``render.furniture = false``).
     """
 
-    def __init__(self, case: Case, *, off_screen: bool = True, bottom: float = 0.0) -> None:
+    def __init__(
+        self,
+        case: Case,
+        *,
+        off_screen: bool = True,
+        bottom: float = 0.0,
+        panel: float = 0.0,
+        anti_aliasing: bool = True,
+    ) -> None:
         self.case = case
+        self._panel = float(panel)
         options = case.render
         domain = case.domain
         nx, ny, _ = domain.grid.dimensions
@@ -296,6 +466,15 @@ class Scene:
         ox, oy, _ = domain.grid.origin
         self._solid = np.asarray(domain.solid, dtype=bool).reshape(ny, nx)
         self._land = _soften(self._solid)
+        self._shore = case.shore
+        # each land node's nearest water node: with an outline, the bloom reaches its shore
+        self._nearest_water = (
+            ndimage.distance_transform_edt(
+                self._solid, return_distances=False, return_indices=True
+            )
+            if self._shore is not None and self._solid.any() and not self._solid.all()
+            else None
+        )
         self._cell = float(min(dx, dy))
         self._clearance = (
             ndimage.distance_transform_edt(~self._solid)
@@ -310,6 +489,11 @@ class Scene:
             off_screen=off_screen, window_size=list(options.size), theme=_theme()
         )
         self.plotter.enable_lightkit()
+        # SSAA: FXAA renders a blank picture with OSMesa, and MSAA nothing at all
+        anti_aliasing = anti_aliasing and options.anti_aliasing
+        self._width = SSAA_WIDTH if anti_aliasing else 1.0
+        if anti_aliasing:
+            self.plotter.enable_anti_aliasing("ssaa")
         self.plotter.set_background(BACKGROUND_RGB, top=SKY_RGB)
 
         # Display copy of phi on the grid's geometry (the viewer shows cached states).
@@ -322,19 +506,42 @@ class Scene:
         self._top = 0.0
         self._frame = self.bounds  # what the cameras fit: the grid, and the terrain if any
         self._add_land(case, options.vertical_exaggeration)
+        if self._shore is not None:
+            # the cameras fit the lake (a 4 % margin); the land goes on beyond the grid
+            self._frame = _widen(self._shore.bounds, 0.04)
+            x0, x1, y0, y1 = _widen(self._shore.bounds, 3.0)
+            self.plotter.add_mesh(
+                _quad((x0, x1, y0, y1), -2.0 * self._lift),
+                color=LAND_RGB if case.terrain is None else _FLAT_DEM_RGB,
+                lighting=False,
+                name="land",
+            )
         x0, x1, y0, y1 = self._frame
         self._corners = np.array(
             [[x, y, z] for x in (x0, x1) for y in (y0, y1) for z in (0.0, self._top)]
         )
-        self.plotter.add_mesh(
-            _quad(self.bounds, 0.0), color=WATER_RGB, ambient=0.2, specular=0.3, name="water"
+        water = (
+            _quad(self.bounds, 0.0)
+            if self._shore is None
+            else water_polygon(self._shore, 0.5 * self._lift)
         )
-        self._add_bloom(options)
+        self.plotter.add_mesh(water, color=WATER_RGB, ambient=0.2, specular=0.3, name="water")
+        self.shore = None
+        if self._shore is not None:
+            self.shore = shore_lines(self._shore, 1.8 * self._lift)
+            self.plotter.add_mesh(
+                self.shore,
+                color=SHORE_RGB,
+                line_width=self._width * max(1.0, options.size[1] / 640.0),
+                lighting=False,
+                name="shore",
+            )
+        self._add_bloom(options, water)
         self.front = pv.PolyData()
         front = self.plotter.add_mesh(
             self.front,
             color=options.front_color,
-            line_width=float(np.clip(options.size[1] / 480.0, 1.0, 3.0)),
+            line_width=self._width * float(np.clip(options.size[1] / 480.0, 1.0, 3.0)),
             lighting=False,
             name="front",
         )
@@ -345,6 +552,8 @@ class Scene:
         self._text.prop.font_size = max(9, int(round(options.size[1] / 40)))
         self._text.prop.justification_vertical = "top"
         self.watch = None
+        self._carry: tuple[np.ndarray, np.ndarray] | None = None
+        self.past_fronts = None
         self.arrival_shown = False
         self._layers: dict[str, pv.ImageData] = {}
         self.point_labels: list[str] = []
@@ -394,14 +603,23 @@ class Scene:
                 min(self.bounds[2], b[2]),
                 max(self.bounds[3], b[3]),
             )
-            land.point_data["rgb"] = land_colors(np.maximum(height, 0.0))
-            self.plotter.add_mesh(
-                land, scalars="rgb", rgb=True, smooth_shading=True, name="terrain"
-            )
+            if self._shore is not None:
+                # land within a cell and a half of water: a flat beach at the water level,
+                # under the outline's water, whose edge is then the shore drawn
+                near = self._beach(np.asarray(land.points))
+                points[near, 2] = np.minimum(points[near, 2], 0.0)
+                land.points = points
+            shade = _SHADE_FLOOR + (1 - _SHADE_FLOOR) * hillshade(land)  # none left black
+            colour = land_colors(np.maximum(height, 0.0)) * shade[:, None]
+            land.point_data["rgb"] = np.round(colour).astype(np.uint8)
+            # the shade is the map's (lit from the north-west), not the scene's lights
+            self.plotter.add_mesh(land, scalars="rgb", rgb=True, lighting=False, name="terrain")
             skirt = _skirt(land, -self._lift)
             if skirt is not None:
                 self.plotter.add_mesh(skirt, scalars="rgb", rgb=True, name="terrain_sides")
             return
+        if self._shore is not None:
+            return  # the land is the plain under the whole scene
         if not self._solid.any():
             return
         ny, nx = self._solid.shape
@@ -411,9 +629,18 @@ class Scene:
         land.points[:, 2] = 0.5 * self._lift
         self.plotter.add_mesh(land, color=LAND_RGB, name="land")
 
-    def _add_bloom(self, options) -> None:
+    def _beach(self, points: np.ndarray) -> np.ndarray:
+        """Whether each point (n, 3) is within a cell and a half of a water node."""
+        dx, dy, _ = self._grid.spacing
+        ox, oy, _ = self._grid.origin
+        at = [(points[:, 1] - oy) / dy, (points[:, 0] - ox) / dx]
+        inland = ndimage.distance_transform_edt(self._solid)  # cells to the nearest water
+        return ndimage.map_coordinates(inland, at, order=1, mode="nearest") <= 1.5
+
+    def _add_bloom(self, options, water: pv.PolyData) -> None:
         self.bloom = BloomImage(
-            self._land,
+            # an outline clips the bloom itself; without one, the grid's land does
+            self._land if self._shore is None else np.zeros_like(self._land),
             (self._grid.spacing[0], self._grid.spacing[1]),
             options.bloom_color,
             options.bloom_opacity,
@@ -429,12 +656,14 @@ class Scene:
         self.texture.interpolate = True
         self.texture.mipmap = False
         self.texture.repeat = False
-        overlay = _quad(self.bounds, self._lift)
+        overlay = water.copy()
+        overlay.points[:, 2] = self._lift
         # texel centres on the grid's nodes: the first and last texel centres at the edges
-        u0, u1 = 0.5 / width, 1.0 - 0.5 / width
-        v0, v1 = 0.5 / height, 1.0 - 0.5 / height
-        overlay.active_texture_coordinates = np.array(
-            [[u0, v0], [u1, v0], [u1, v1], [u0, v1]], dtype=float
+        x0, x1, y0, y1 = self.bounds
+        fx = (overlay.points[:, 0] - x0) / max(x1 - x0, 1e-12)
+        fy = (overlay.points[:, 1] - y0) / max(y1 - y0, 1e-12)
+        overlay.active_texture_coordinates = np.column_stack(
+            [(0.5 + fx * (width - 1)) / width, (0.5 + fy * (height - 1)) / height]
         )
         self.plotter.add_mesh(overlay, texture=self.texture, lighting=False, name="bloom")
 
@@ -469,19 +698,14 @@ class Scene:
                 dx, dy, _ = self._grid.spacing
                 area_m2 = float(np.count_nonzero((phi <= 0) & ~self._solid) * dx * dy)
 
-        # land is a wall: no bloom and no front on it
-        self._phi[...] = np.where(self._solid, np.maximum(phi, 0.5 * self._cell), phi)
+        self._phi[...] = self._shown(phi)
         self._grid.point_data["phi"].Modified()
 
-        self.bloom.update(self._phi)
+        self.bloom.update(self._phi, self._carried(time))
         self._texture_image.point_data["rgba"].Modified()
         self._texture_image.Modified()
 
-        front = self._grid.contour([0.0], scalars="phi", method="contour")
-        front = _off_walls(front, self._clearance, self._grid.origin, self._grid.spacing)
-        if front.n_points:
-            front.points[:, 2] = 2.0 * self._lift
-        self.front.copy_from(front)
+        self.front.copy_from(self._front_of(self._grid, 2.0 * self._lift))
         self._text.input = caption(self.case, time, area_m2)
         self._draw_points(time)
         if self.furniture is not None:
@@ -490,6 +714,78 @@ class Scene:
             self._draw_arrival(time)
         self.time = time
         self.area_m2 = area_m2
+
+    def _carried(self, time: float) -> tuple[float, float]:
+        """How far the drift has carried the water by ``time`` (east, north metres)."""
+        if self._carry is None:  # once: at the output times, linear in between
+            times = np.asarray(self.case.output_times, dtype=float)
+            self._carry = (times, carried(self.case, times))
+        times, distance = self._carry
+        east, north = (float(np.interp(time, times, distance[:, k])) for k in (0, 1))
+        return east, north
+
+    def _shown(self, phi: np.ndarray) -> np.ndarray:
+        """Return the phi drawn for a state: land takes its nearest water, or is a wall."""
+        if self._nearest_water is not None:
+            # the outline's water beyond the grid's takes its nearest water node's state
+            return phi[tuple(self._nearest_water)]
+        # land is a wall: no bloom and no front on it
+        return np.where(self._solid, np.maximum(phi, 0.5 * self._cell), phi)
+
+    def _front_of(self, grid: pv.ImageData, z: float) -> pv.PolyData:
+        """Contour the drawn phi of ``grid`` at 0, left out along walls, at height ``z``."""
+        front = grid.contour([0.0], scalars="phi", method="contour")
+        front = _off_walls(front, self._clearance, self._grid.origin, self._grid.spacing)
+        if front.n_points:
+            front.points[:, 2] = z
+        return front
+
+    def front_of(self, phi: np.ndarray) -> pv.PolyData:
+        """Return the front of a state as :meth:`update` would draw it (for past fronts).
+
+        Parameters
+        ----------
+        phi : numpy.ndarray
+            Level set (ny, nx).
+
+        Returns
+        -------
+        pyvista.PolyData
+            Its phi = 0 line, left out where it runs along a wall.
+        """
+        grid = pv.ImageData(
+            dimensions=self._grid.dimensions,
+            spacing=self._grid.spacing,
+            origin=self._grid.origin,
+        )
+        shown = self._shown(np.asarray(phi, dtype=float).reshape(self._phi.shape))
+        grid.point_data["phi"] = shown.ravel()
+        return self._front_of(grid, 1.9 * self._lift)
+
+    def show_past_fronts(self, fronts: list[pv.PolyData] | None) -> None:
+        """Draw earlier fronts as thin lines (the paper's Fig. 6), or hide them with None.
+
+        Parameters
+        ----------
+        fronts : list of pyvista.PolyData or None
+            Fronts from :meth:`front_of`, the oldest first; None or an empty list hides
+            them.
+        """
+        lines = pv.merge([f for f in fronts or () if f.n_points]) if fronts else None
+        if lines is None or lines.n_points == 0:
+            self.plotter.remove_actor("past fronts", render=False)
+            self.past_fronts = None
+            return
+        colour = tuple(0.6 * np.asarray(self.case.render.front_color, dtype=float))
+        self.plotter.add_mesh(
+            lines,
+            color=colour,
+            line_width=self._width * 0.75,
+            lighting=False,
+            name="past fronts",
+            reset_camera=False,
+        )
+        self.past_fronts = lines
 
     def show_arrival(self, shown: bool) -> None:
         """Show or hide the arrival-time map (hours, with a colour bar) over the water.
@@ -524,6 +820,7 @@ class Scene:
         cmap: str = "viridis",
         levels: tuple[float, ...] = (),
         fmt: str = "%.1f",
+        clear: np.ndarray | None = None,
     ) -> None:
         """Show a colour-mapped field over the water with a colour bar; None hides it.
 
@@ -543,6 +840,9 @@ class Scene:
             nearest value is taken, so that lines stop at a shore instead of following it).
         fmt : str, optional
             The colour bar's number format.
+        clear : ndarray of bool (ny, nx), optional
+            Points left clear whose values the contour lines still follow (P = 0 around
+            an ensemble's probability).
         """
         layer = self._layers.get(title)
         if values is None:
@@ -553,6 +853,7 @@ class Scene:
                 del self._layers[title]
             return
         shown = np.where(self._solid, np.nan, np.asarray(values, dtype=float)).ravel()
+        coloured = shown if clear is None else np.where(np.ravel(clear), np.nan, shown)
         if layer is None:
             nx, ny, _ = self._grid.dimensions
             # over the bloom, under the front
@@ -561,7 +862,7 @@ class Scene:
                 spacing=self._grid.spacing,
                 origin=(*self._grid.origin[:2], 1.5 * self._lift),
             )
-            layer.point_data[title] = shown
+            layer.point_data[title] = coloured
             self._layers[title] = layer
             self.plotter.add_mesh(
                 layer,
@@ -587,7 +888,7 @@ class Scene:
                 },
             )
         else:
-            layer.point_data[title][:] = shown
+            layer.point_data[title][:] = coloured
             layer.point_data[title].Modified()
         if levels:
             # where there is no value (land), the nearest value: lines do not follow shores
@@ -607,7 +908,7 @@ class Scene:
             self.plotter.add_mesh(
                 lines,
                 color=TEXT_RGB,
-                line_width=1.5,
+                line_width=self._width * 1.5,
                 lighting=False,
                 name=f"layer {title} lines",
                 reset_camera=False,
@@ -634,7 +935,7 @@ class Scene:
             labels,
             name="points",
             font_size=max(9, round(size / 55)),
-            point_size=max(6.0, size / 90),
+            point_size=self._width * max(6.0, size / 90),
             point_color=POINT_RGB,
             text_color=TEXT_RGB,
             shape_color="white",
@@ -658,10 +959,12 @@ class Scene:
         centre = np.array([(x0 + x1) / 2, (y0 + y1) / 2, 0.0])
         width, depth = x1 - x0, y1 - y0
         camera = self.plotter.camera
-        aspect = self.case.render.size[0] / self.case.render.size[1]
+        # the map's part of the window: its left, beside any side panel
+        aspect = self.case.render.size[0] / self.case.render.size[1] * (1.0 - self._panel)
         if preset == "top":
             self.plotter.enable_parallel_projection()
-            camera.SetWindowCenter(0.0, 0.05)  # a little low: the caption is at the top
+            # a little low: the caption is at the top; left of a panel
+            camera.SetWindowCenter(self._panel, 0.05)
             camera.focal_point = tuple(centre)
             camera.position = tuple(centre + [0.0, 0.0, 2.0 * max(width, depth)])
             camera.up = (0.0, 1.0, 0.0)
@@ -677,7 +980,7 @@ class Scene:
             camera.focal_point = tuple(centre)
             camera.position = tuple(centre + distance * toward)
             camera.up = (0.0, 0.0, 1.0)
-            camera.SetWindowCenter(0.0, shift)
+            camera.SetWindowCenter(self._panel, shift)
         self.plotter.reset_camera_clipping_range()
         self.camera = preset
 

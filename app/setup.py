@@ -10,6 +10,7 @@ from __future__ import annotations
 from datetime import datetime
 
 import numpy as np
+import shapely
 from scipy import ndimage
 
 import gis
@@ -32,6 +33,8 @@ __all__ = [
     "make_drift",
     "make_growth",
     "make_terrain",
+    "place_name",
+    "projected_shore",
     "start_time",
 ]
 
@@ -44,7 +47,7 @@ SEED_CELLS = 2
 
 
 def lake_grid(
-    scenario: Scenario, notes: list[str] | None = None
+    scenario: Scenario, notes: list[str] | None = None, shore: list | None = None
 ) -> tuple[solver.Domain, gis.Projection, str]:
     """Return the boundary grid, the projection and a name for the scenario's lake.
 
@@ -54,6 +57,9 @@ def lake_grid(
         Its ``lake`` and ``grid`` sections are used.
     notes : list of str, optional
         Where to add the outline's notes (what was repaired or left out of it).
+    shore : list, optional
+        Where to add the outline's water projected to the grid's metres, a
+        shapely.MultiPolygon (nothing for a lake from an image).
 
     Returns
     -------
@@ -62,7 +68,8 @@ def lake_grid(
     projection : gis.Projection
         Azimuthal equidistant about the lake's centre.
     name : str
-        The lake's name, as the outline gives it.
+        The lake's name, as the outline file gives it; for a built-in lake (whose GSHHG
+        name is an id) or a file without a name, its place and area (:func:`place_name`).
     """
     lake, grid = scenario.lake, scenario.grid
     if lake.image is not None:
@@ -78,12 +85,64 @@ def lake_grid(
     projection = gis.Projection.for_outline(outline)
     size = {"spacing": grid.spacing} if grid.spacing is not None else {"cells": grid.cells}
     solid, spacing, origin = gis.rasterize(outline, projection, margin=grid.margin, **size)
+    if shore is not None:
+        shore.append(projected_shore(outline, projection))
     if solid.all():
         raise ScenarioError(
             f"{scenario.source}: the lake has no water cell on a grid of {spacing:g} m; "
             "use more cells or a smaller spacing"
         )
-    return solver.Domain(solid, spacing, origin), projection, outline.name
+    domain = solver.Domain(solid, spacing, origin)
+    name = outline.name if lake.file is not None else ""
+    if not name:
+        west, south, east, north = outline.bounds
+        lon, lat = lake.lake_at or ((west + east) / 2, (south + north) / 2)
+        name = place_name(lon, lat, domain.water_area())
+    return domain, projection, name
+
+
+def place_name(lon: float, lat: float, area_m2: float) -> str:
+    """Name a lake by its place and area: ``lake at 6.50 E 46.45 N, 538 km²``.
+
+    Parameters
+    ----------
+    lon, lat : float
+        A point of the lake, degrees.
+    area_m2 : float
+        Its water area (the one the captions' "% of the lake" use).
+
+    Returns
+    -------
+    str
+        The title.
+    """
+    ew = f"{abs(lon):.2f} {'W' if lon < 0 else 'E'}"
+    ns = f"{abs(lat):.2f} {'S' if lat < 0 else 'N'}"
+    return f"lake at {ew} {ns}, {area_m2 / 1e6:,.0f} km\u00b2"
+
+
+def projected_shore(outline: gis.Outline, projection: gis.Projection) -> shapely.MultiPolygon:
+    """Return an outline's water in a projection's metres: its rings, islands as holes.
+
+    Parameters
+    ----------
+    outline : gis.Outline
+        The lake in lon/lat.
+    projection : gis.Projection
+        Lon/lat to metres.
+
+    Returns
+    -------
+    shapely.MultiPolygon
+        One polygon per outline polygon, every vertex projected (none added or removed).
+    """
+
+    def ring(lonlat: np.ndarray) -> np.ndarray:
+        return np.column_stack(projection.forward(lonlat[:, 0], lonlat[:, 1]))
+
+    return shapely.MultiPolygon(
+        [(ring(p.exterior), [ring(h) for h in p.holes]) for p in outline.polygons]
+    )
 
 
 def _image_grid(scenario: Scenario) -> tuple[solver.Domain, gis.Projection, str]:
@@ -573,8 +632,8 @@ def make_terrain(scenario: Scenario, domain: solver.Domain, projection: gis.Proj
     Returns
     -------
     pyvista.DataSet or None
-        Heights in metres, not exaggerated, water level at z = 0; None when
-        ``terrain.show`` is false.
+        Heights in metres, not exaggerated, water level at z = 0; None (flat land) when
+        ``terrain.show`` is false, or with no DEM and no synthetic ``terrain.height``.
 
     Raises
     ------
@@ -582,7 +641,7 @@ def make_terrain(scenario: Scenario, domain: solver.Domain, projection: gis.Proj
         When the DEM file is missing.
     """
     spec = scenario.terrain
-    if not spec.show:
+    if not spec.show or (spec.dem is None and spec.height == 0):
         return None  # build_case notes a DEM that is not drawn
     if spec.dem is not None and not spec.dem.is_file():
         raise ScenarioError(f"terrain DEM file {str(spec.dem)!r} not found")
@@ -673,7 +732,8 @@ def build_case(scenario: Scenario) -> Case:
         On bad input, with a message naming the value.
     """
     notes: list[str] = []
-    domain, projection, lake_name = lake_grid(scenario, notes)
+    shore: list = []
+    domain, projection, lake_name = lake_grid(scenario, notes, shore)
     start = start_time(scenario)
     phi0, bloom = initial_start(scenario, domain, projection)
     notes.extend(small_seed_notes(scenario, domain))
@@ -727,4 +787,6 @@ def build_case(scenario: Scenario) -> Case:
         isochrone_every=scenario.output.isochrone_every,
         credits=data_credits(scenario),
         wind=wind_function(scenario, drift),
+        shore=shore[0] if shore else None,
+        drift=drift,
     )

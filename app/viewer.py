@@ -5,12 +5,15 @@ Keys (:data:`KEYS`; ``h`` shows them in the window): ``space`` plays and pauses,
 times, ``Home`` / ``End`` jump to the first and the last one (``End`` computes what is
 missing, with its progress on screen), ``t`` and ``o`` switch to the top and the oblique
 camera, ``r`` resets the camera to the current one, ``a`` shows or hides the arrival-time
-map, ``s`` saves a screenshot into the working folder, ``q`` closes the window. VTK's own
+map, ``i`` the fronts at the earlier output times (thin lines, as the paper's Fig. 6),
+``s`` saves a screenshot into the working folder and says where on screen, ``q`` closes
+the window. VTK's own
 keys that would change the scene (``w`` wireframe, ``p`` pick box, ``f`` fly to, ``3``
 stereo, ``e`` exit, ``j`` joystick ...) and PyVista's (``v`` isometric view, ``+`` / ``-``
 line width) are off. A right click on the lake tells the point's lon/lat, whether it is
-covered and when the bloom reached it. A slider scrubs through time; a chart plots the
-covered area over time as it is computed.
+covered and when the bloom reached it. A side panel on the right (:data:`PANEL`), which
+the cameras keep the lake out of, holds a slider that scrubs through time and a chart of
+the covered area over time as it is computed; a click on the chart seeks to that time.
 
 What a key does is decided by :class:`Player`, which knows nothing of windows: it advances
 the simulation to each output time once, keeps a copy of phi there, and hands back cached
@@ -41,6 +44,7 @@ from app.scene import Scene
 
 if TYPE_CHECKING:
     from app.case import Case
+    from app.ensemble.view import EnsembleView
 
 __all__ = ["KEYS", "Player", "Viewer", "check_display", "no_display_reason", "view"]
 
@@ -57,6 +61,7 @@ KEYS = {
     "o": "oblique view",
     "r": "reset the view",
     "a": "arrival map on / off",
+    "i": "past fronts on / off",
     "s": "save a screenshot",
     "h": "this help on / off",
     "q": "quit",
@@ -73,6 +78,9 @@ ALIASES = {
 }
 #: Frames per second the play speed keys choose from; the default is 4.
 PLAY_SPEEDS = (1, 2, 4, 8, 16)
+#: Fraction of the window's width on the right kept for the chart and the slider: the
+#: cameras keep the lake left of it.
+PANEL = 0.3
 CHART_RGB = (0.10, 0.30, 0.36)
 
 
@@ -261,6 +269,8 @@ class Viewer:
         Build it without a window (for tests); :func:`view` uses False.
     screenshot_dir : str or pathlib.Path, optional
         Where ``s`` saves screenshots; the working folder by default.
+    ensemble : app.ensemble.view.EnsembleView, optional
+        An ensemble of this case: its P(covered) is drawn at each output time shown.
 
     Attributes
     ----------
@@ -280,16 +290,22 @@ class Viewer:
         *,
         off_screen: bool = False,
         screenshot_dir: str | Path | None = None,
+        ensemble: EnsembleView | None = None,
     ) -> None:
         self.case = case
+        self.ensemble = ensemble
         self.player = Player(case)
         self.screenshot_dir = Path.cwd() if screenshot_dir is None else Path(screenshot_dir)
-        self.scene = Scene(case, off_screen=off_screen, bottom=0.075)
+        self.scene = Scene(
+            case, off_screen=off_screen, bottom=0.075, panel=PANEL, anti_aliasing=False
+        )
         self.scene.watch = self.player.watch
         self.plotter = self.scene.plotter
         self._timer_id: int | None = None
         self.speed = PLAY_SPEEDS[2]
         self.help_shown = False
+        self.past_fronts_shown = False
+        self._fronts: dict[int, pv.PolyData] = {}
         self._add_chart()
         self._add_slider()
         size = case.render.size
@@ -317,6 +333,7 @@ class Viewer:
         )
         self._picked.prop.font_size = max(8, int(round(size[1] / 55)))
         self.player.on_progress = self._progress
+        self._chart_clicks()
         if not off_screen:
             self.plotter.enable_point_picking(
                 callback=self.pick,
@@ -373,7 +390,10 @@ class Viewer:
     def _add_chart(self) -> None:
         hours = self.player.times / 3600.0
         chart = pv.Chart2D(
-            size=(0.32, 0.28), loc=(0.66, 0.03), x_label="time (h)", y_label="bloom (km\u00b2)"
+            size=(PANEL - 0.02, 0.32),
+            loc=(1.0 - PANEL + 0.01, 0.1),
+            x_label="time (h)",
+            y_label="bloom (km\u00b2)",
         )
         chart.background_color = (1.0, 1.0, 1.0, 0.7)
         font = max(7, int(round(self.case.render.size[1] / 48)))
@@ -393,7 +413,7 @@ class Viewer:
             [float(hours[0]), float(max(hours[-1], hours[0] + 1e-6))],
             value=float(hours[0]),
             title="time (h)",
-            pointa=(0.58, 0.9),
+            pointa=(1.0 - PANEL + 0.03, 0.9),
             pointb=(0.97, 0.9),
             style="modern",
             interaction_event="always",
@@ -402,6 +422,57 @@ class Viewer:
             tube_width=0.004,
             slider_width=0.02,
         )
+
+    def _chart_clicks(self) -> None:
+        """Make a left click on the chart seek to the time under it (and turn nothing)."""
+        iren = self.plotter.iren
+        if iren is None:
+            return
+
+        def press(caller, _event) -> None:
+            if self.click(*caller.GetEventPosition()):
+                caller.GetCommand(tag).SetAbortFlag(1)
+
+        tag = iren.interactor.AddObserver("LeftButtonPressEvent", press, 100.0)
+
+    def chart_time(self, x: float, y: float) -> float | None:
+        """Return the time (s) under a window pixel on the chart, or None off the chart.
+
+        Parameters
+        ----------
+        x, y : float
+            Pixel from the window's lower left corner, as VTK's events give it.
+        """
+        left, bottom, width, height = self.chart._geometry
+        if not (left <= x <= left + width and bottom <= y <= bottom + height):
+            return None
+        (x0, _), (x1, _) = self.chart.GetPoint1(), self.chart.GetPoint2()
+        if x1 <= x0:  # not drawn yet
+            return None
+        axis = self.chart.GetAxis(1)  # the bottom axis: hours
+        share = float(np.clip((x - x0) / (x1 - x0), 0.0, 1.0))
+        low, high = axis.GetMinimum(), axis.GetMaximum()
+        return 3600.0 * (low + share * (high - low))
+
+    def click(self, x: float, y: float) -> bool:
+        """Seek to the output time nearest the one clicked on the chart.
+
+        Parameters
+        ----------
+        x, y : float
+            Pixel from the window's lower left corner.
+
+        Returns
+        -------
+        bool
+            Whether the click was on the chart.
+        """
+        time = self.chart_time(x, y)
+        if time is None:
+            return False
+        if self.player.seek(time):
+            self.refresh()
+        return True
 
     def _on_slider(self, hours: float) -> None:
         if self.player.seek(hours * 3600.0):
@@ -413,6 +484,10 @@ class Viewer:
         """Draw the player's current state: scene, chart, slider (all in place)."""
         phi, time, area = self.player.state()
         self.scene.update(phi=phi, time=time, area_m2=area)
+        if self.past_fronts_shown:
+            self.scene.show_past_fronts(self.past_fronts())
+        if self.ensemble is not None:
+            self.ensemble.show(self.scene, self.player.index)
         times, areas = self.player.areas()
         hours, km2 = times / 3600.0, areas / 1e6
         self._line.update(hours, km2)
@@ -453,23 +528,38 @@ class Viewer:
             self.scene.show_arrival(not self.scene.arrival_shown)
             self.plotter.render()
             return
+        if key == "i":
+            self.past_fronts_shown = not self.past_fronts_shown
+            self.scene.show_past_fronts(self.past_fronts() if self.past_fronts_shown else None)
+            self.plotter.render()
+            return
         if key == "s":
+            self._picked.input = ""  # not in the picture
             try:
-                print(f"screenshot saved to {self.save_screenshot()}", flush=True)
+                message = f"screenshot saved to {self.save_screenshot()}"
+                print(message, flush=True)
             except OSError as error:  # one line; the viewer goes on
-                print(
-                    f"bloomfront: cannot save a screenshot into {str(self.screenshot_dir)!r}: "
+                message = (
+                    f"cannot save a screenshot into {str(self.screenshot_dir)!r}: "
                     f"{error.strerror or error}; start the viewer with --out DIR, a folder "
-                    "you can write to",
-                    file=sys.stderr,
-                    flush=True,
+                    "you can write to"
                 )
+                print(f"bloomfront: {message}", file=sys.stderr, flush=True)
+            self._picked.input = message  # confirmed on screen too
+            self.plotter.render()
             return
         changed = self.player.press(key)
         if key == "space":
             self._sync_timer()
         if changed or key == "space":
             self.refresh()
+
+    def past_fronts(self) -> list[pv.PolyData]:
+        """Return the fronts at the output times before the one shown, the oldest first."""
+        for k in range(self.player.index):
+            if k not in self._fronts:
+                self._fronts[k] = self.scene.front_of(self.player._phi[k])
+        return [self._fronts[k] for k in range(self.player.index)]
 
     def pick(self, point) -> str:
         """Tell what is at a point of the lake at the time shown; print it and show it.
@@ -633,7 +723,12 @@ def check_display() -> None:
     )
 
 
-def view(case: Case, *, screenshot_dir: str | Path | None = None) -> None:
+def view(
+    case: Case,
+    *,
+    screenshot_dir: str | Path | None = None,
+    ensemble: EnsembleView | None = None,
+) -> None:
     """Open the interactive viewer on ``case`` and return when its window is closed.
 
     Parameters
@@ -643,6 +738,8 @@ def view(case: Case, *, screenshot_dir: str | Path | None = None) -> None:
     screenshot_dir : str or pathlib.Path, optional
         Where the ``s`` key saves screenshots (created when needed); by default the
         current folder.
+    ensemble : app.ensemble.view.EnsembleView, optional
+        An ensemble of ``case`` whose P(covered) is drawn at each output time.
 
     Raises
     ------
@@ -650,4 +747,4 @@ def view(case: Case, *, screenshot_dir: str | Path | None = None) -> None:
         When there is no display to open a window on (checked before any window opens).
     """
     check_display()
-    Viewer(case, screenshot_dir=screenshot_dir).show()
+    Viewer(case, screenshot_dir=screenshot_dir, ensemble=ensemble).show()

@@ -17,10 +17,11 @@ from .rasterize import grid_origin, grid_spacing
 if TYPE_CHECKING:
     import pyvista as pv
 
-__all__ = ["MIN_LAND_HEIGHT", "land_heights", "synthetic_relief", "terrain"]
+__all__ = ["MIN_LAND_HEIGHT", "fill_missing", "land_heights", "synthetic_relief", "terrain"]
 
 #: The lowest land height above the lake surface, metres (before exaggeration).
 MIN_LAND_HEIGHT = 0.5
+_FILL_SWEEPS = 20
 
 
 def synthetic_relief(
@@ -65,6 +66,55 @@ def synthetic_relief(
     w = (np.sin(1.3 * u + 0.4) * np.cos(0.9 * v - 0.3) + 0.5 * np.sin(2.7 * u + 1.9 * v)) / 1.5
     h = height * (1.0 - np.exp(-d / scale)) * (1.0 + 0.25 * w)
     return np.where(solid, h, 0.0)
+
+
+def fill_missing(z: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """Fill ``z`` where it is not ``valid`` smoothly from the valid values, without streaks.
+
+    The push-pull scheme of Gortler et al. (1996, "The Lumigraph"): the values are pulled
+    down a pyramid of half resolutions (weighted tent averages, a cell's weight capped at
+    1), then pushed back up, each level's missing part taken from the bilinear upsampling
+    of the coarser one. Near data the fill follows it; far from it, it is a broad, smooth
+    average; a few sweeps of Laplace's equation then smooth the seams. A nearest-value
+    fill, by contrast, smears each edge value along straight lines (the streaks of a
+    DEM's NODATA corner).
+
+    Parameters
+    ----------
+    z : numpy.ndarray
+        Values (ny, nx); those not ``valid`` are ignored.
+    valid : numpy.ndarray
+        bool (ny, nx), True where ``z`` holds data; at least one.
+
+    Returns
+    -------
+    numpy.ndarray
+        float64 (ny, nx): ``z`` where valid, the fill elsewhere.
+    """
+    valid = np.asarray(valid, bool)
+    z = np.asarray(z, dtype=float)
+    if valid.all():
+        return z.copy()
+    tent = np.outer([1.0, 2.0, 1.0], [1.0, 2.0, 1.0]) / 4.0  # sums to 4: a 2 x 2 block
+    pyramid = [(np.where(valid, z, 0.0), valid.astype(float))]
+    while min(pyramid[-1][0].shape) > 1 and not (pyramid[-1][1] > 0).all():
+        v, w = pyramid[-1]
+        ws = ndimage.convolve(w, tent, mode="constant")[::2, ::2]
+        vs = ndimage.convolve(v * w, tent, mode="constant")[::2, ::2]
+        pyramid.append((np.divide(vs, ws, out=np.zeros_like(vs), where=ws > 0), np.minimum(ws, 1)))
+    v, w = pyramid[-1]
+    v = np.where(w > 0, v, np.average(v, weights=w) if w.any() else 0.0)
+    for fine, weight in reversed(pyramid[:-1]):
+        rows, cols = np.indices(fine.shape) / 2.0  # fine cell i is coarse cell i / 2
+        up = ndimage.map_coordinates(v, [rows, cols], order=1, mode="nearest")
+        v = weight * fine + (1.0 - weight) * up
+    # a few Jacobi sweeps of Laplace's equation on the missing cells smooth the seams
+    missing = ~valid
+    for _ in range(_FILL_SWEEPS):
+        padded = np.pad(v, 1, mode="edge")
+        around = padded[:-2, 1:-1] + padded[2:, 1:-1] + padded[1:-1, :-2] + padded[1:-1, 2:]
+        v = np.where(missing, 0.25 * around, v)
+    return np.where(valid, z, v)
 
 
 def _as_dems(dem: Any) -> list[DEM]:
@@ -138,7 +188,7 @@ def land_heights(
     numpy.ndarray
         float64 (ny, nx): land heights above the lake level (at least
         :data:`MIN_LAND_HEIGHT`, so land never sinks under the water surface; land with no
-        data takes the nearest land value), 0 on water.
+        data is filled smoothly from the land around it, :func:`fill_missing`), 0 on water.
 
     Raises
     ------
@@ -170,9 +220,8 @@ def land_heights(
         lake_level = (
             float(np.percentile(z[shore], 5)) if shore.any() else float(np.min(z[land_data]))
         )
-    # land without data: the nearest land value
-    _, (jj, ii) = ndimage.distance_transform_edt(~land_data, return_indices=True)
-    filled = z[jj, ii]
+    # land without data (a NODATA corner): a smooth fill from the land around it
+    filled = fill_missing(z, land_data)
     h = np.maximum(filled - lake_level, MIN_LAND_HEIGHT)
     return np.where(solid, h, 0.0)
 
@@ -193,7 +242,7 @@ def terrain(
     The surface has one point per grid point (``x = origin[0] + i dx``, ``y = origin[1] +
     j dy``, as the solver's grid) and ``z = height above lake level * exaggeration``: the
     water surface is ``z = 0``. Heights come from a DEM when one is given (ESRI ASCII grid,
-    SRTM ``.hgt`` or GeoTIFF; nodata on land filled from the nearest land value), otherwise
+    SRTM ``.hgt`` or GeoTIFF; nodata on land filled smoothly from the land around it), otherwise
     from :func:`synthetic_relief`.
 
     Parameters

@@ -399,7 +399,7 @@ def test_view_hands_the_case_to_the_viewer(monkeypatch, tmp_path):
     ((case, kw),) = seen
     assert case.output_times[-1] == 3600
     assert case.simulation.time == 0
-    assert kw == {"screenshot_dir": shots}
+    assert kw == {"screenshot_dir": shots, "ensemble": None}  # no --ensemble
 
 
 # -- bad input: one line, non-zero, nothing written ----------------------------------------

@@ -10,11 +10,13 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 import re
 import statistics as pystats
 import tomllib
 from pathlib import Path
 
+import numba
 import numpy as np
 import pytest
 import rasterio
@@ -25,9 +27,10 @@ from test_cli import assert_one_line_error, square_lake
 import app.ensemble.run as ensemble_run
 from app._params import from_table
 from app.cli import main
-from app.ensemble import run_ensemble
-from app.ensemble.member import MemberResult
+from app.ensemble import build_base, run_ensemble
+from app.ensemble.member import MEMBER_THREADS, MemberBase, MemberResult, run_member
 from app.ensemble.perturb import Perturbation, draw_perturbations
+from app.ensemble.run import local_cluster
 from app.errors import AppError
 from app.scenario import DriftSpec, EnsembleSpec, load_scenario
 from app.setup import build_case
@@ -218,7 +221,7 @@ def arrays(out: Path) -> dict[str, np.ndarray]:
 
 @pytest.mark.slow
 def test_same_seed_same_bits_serially_and_on_a_cluster(tmp_path):
-    from dask.distributed import LocalCluster
+    from dask.distributed import Client
 
     body = (
         'members = 6\nseed = 7\nwind_speed_sd = "1 m/s"\nwind_direction_sd = 30\n'
@@ -226,9 +229,10 @@ def test_same_seed_same_bits_serially_and_on_a_cluster(tmp_path):
     )
     scenario = load_scenario(scenario_file(tmp_path, body))
     run_ensemble(scenario, tmp_path / "serial", workers=1, frames=False, quiet=True)
-    with LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
-    ) as cluster:
+    with local_cluster(2) as cluster, Client(cluster) as client:
+        # glibc's own reuse of freed memory in the workers, not dask's trimming
+        environ = client.run(os.environ.get, "MALLOC_TRIM_THRESHOLD_")
+        assert list(environ.values()) == [None, None]
         run_ensemble(
             scenario,
             tmp_path / "cluster",
@@ -247,6 +251,23 @@ def test_same_seed_same_bits_serially_and_on_a_cluster(tmp_path):
     other = scenario.replace(ensemble=dataclasses.replace(scenario.ensemble, seed=8))
     run_ensemble(other, tmp_path / "other", workers=1, frames=False, quiet=True)
     assert not np.array_equal(arrays(tmp_path / "other")["nc"], serial["nc"], equal_nan=True)
+
+
+def test_a_member_runs_on_one_solver_thread_and_gives_the_thread_back(tmp_path):
+    scenario = load_scenario(scenario_file(tmp_path, "members = 2"))
+    _, base = build_base(scenario, terrain=False)
+    seen = []
+
+    class Watched(MemberBase):
+        def simulation(self, p):
+            seen.append(numba.get_num_threads())
+            return super().simulation(p)
+
+    watched = Watched(**{f.name: getattr(base, f.name) for f in dataclasses.fields(base)})
+    before = numba.get_num_threads()
+    run_member(watched, Perturbation(1, growth_factor=1.1))
+    assert seen == [MEMBER_THREADS] == [1]  # a parallel sum's bits depend on the threads
+    assert numba.get_num_threads() == before
 
 
 def test_perturbations_come_from_the_seed_sequence():

@@ -28,8 +28,8 @@ pytestmark = pytest.mark.plotting
 
 
 def ink(image: np.ndarray) -> np.ndarray:
-    """Pixels of the furniture's ink (near black)."""
-    return image.max(axis=-1) < 60
+    """Pixels of the furniture's ink (near black, or anti-aliased against its grey)."""
+    return image.max(axis=-1) < 90
 
 
 def screen_direction(scene: Scene, east: float, north: float) -> np.ndarray:
@@ -61,7 +61,8 @@ def test_scale_bar_matches_the_top_camera(tmp_path):
         assert f.scale_m / f.scale_px == pytest.approx(per_pixel, rel=0.05)
         assert 0.1 < f.scale_px / 640 <= 0.2  # a nice length of about a fifth of the width
         # the drawn bar: its longest run of ink-or-paper pixels in a row near the bottom
-        bar = ink(image) | (image.min(axis=-1) > 235)
+        # (grey: ink, paper and their anti-aliased blend, apart from the bluish sky)
+        bar = np.ptp(image.astype(int), axis=-1) < 20
         runs = []
         for row in bar[int(0.85 * height) :]:
             edges = np.flatnonzero(np.diff(np.r_[0, row.astype(int), 0]))

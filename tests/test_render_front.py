@@ -11,7 +11,7 @@ from test_render import DX, NX, NY, make_case, node_xy, sample
 
 import solver
 from app.scenario import RenderSpec
-from app.scene import Scene
+from app.scene import SSAA_WIDTH, Scene
 
 pytestmark = pytest.mark.plotting
 
@@ -26,8 +26,9 @@ def walled_case(size=(480, 360)):
 
 
 def front_rgb(image: np.ndarray) -> np.ndarray:
+    """Pixels of the yellow front, anti-aliased over water or bloom."""
     r, g, b = (image[..., c].astype(int) for c in range(3))
-    return (r > 190) & (g > 170) & (b < 110)
+    return (r > 140) & (g > 130) & (b < 90) & (g > b + 60)
 
 
 def test_no_front_along_a_wall():
@@ -53,7 +54,7 @@ def test_no_front_along_a_wall():
         wall = near & ~solid & (phi < 0)
         assert wall.sum() > 10
         assert not front_rgb(sample(scene, image, wall, step=1)[None]).any()
-        assert front_rgb(image).sum() > 100
+        assert front_rgb(image).sum() > 50  # an anti-aliased arc some 140 px long
 
 
 def test_front_line_width_and_front_false():
@@ -62,7 +63,8 @@ def test_front_line_width_and_front_false():
         case = dataclasses.replace(make_case(), render=RenderSpec(size=(4 * height // 3, height)))
         with Scene(case) as scene:
             widths[height] = scene.plotter.actors["front"].prop.line_width
-    assert widths == {240: 1.0, 960: 2.0}
+    # drawn twice as wide as they look: SSAA scales them down
+    assert widths == {240: 1.0 * SSAA_WIDTH, 960: 2.0 * SSAA_WIDTH}
     plain = dataclasses.replace(walled_case(), render=RenderSpec(size=(480, 360), front=False))
     with Scene(plain) as scene:
         assert not front_rgb(scene.screenshot()).any()

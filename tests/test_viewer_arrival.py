@@ -17,7 +17,7 @@ from test_viewer_window import Window, xserver  # noqa: F401 (the fixture)
 
 import gis
 from app.scenario import PointSpec
-from app.viewer import Player, Viewer
+from app.viewer import PANEL, Player, Viewer
 
 PROJECTION = gis.Projection(120.0, 31.0)
 OFFSET = 1500.0  # m east of the patch's centre
@@ -31,8 +31,11 @@ def lonlat(x: float, y: float) -> tuple[float, float]:
 
 def watched_case(size=(320, 240)):
     lon, lat = lonlat(CENTRE[0] + OFFSET, CENTRE[1])
-    return dataclasses.replace(make_case(size=size), projection=PROJECTION,
-                               points=(PointSpec(name="Intake", lon=lon, lat=lat),))
+    return dataclasses.replace(
+        make_case(size=size),
+        projection=PROJECTION,
+        points=(PointSpec(name="Intake", lon=lon, lat=lat),),
+    )
 
 
 def red_pixels(image: np.ndarray) -> int:
@@ -90,8 +93,11 @@ def test_picking_tells_lon_lat_cover_and_arrival(capsys):
         x, y = CENTRE[0] + OFFSET, CENTRE[1]
         text = viewer.pick((x, y, 0.0))
         lon, lat = lonlat(x, y)
-        match = re.fullmatch(r"([\d.]+), ([\d.]+): covered, reached 2024-07-01 06:(\d\d) "
-                             r"\(\+([\d.]+) h\)", text)
+        match = re.fullmatch(
+            r"([\d.]+), ([\d.]+): covered, reached 2024-07-01 06:(\d\d) "
+            r"\(\+([\d.]+) h\)",
+            text,
+        )
         assert match, text
         assert float(match[1]) == pytest.approx(lon, abs=1e-5)
         assert float(match[2]) == pytest.approx(lat, abs=1e-5)
@@ -128,13 +134,17 @@ def test_a_right_click_in_a_real_window_tells_the_point(xserver, tmp_path):  # n
         window.key("Right", "Right", "a")
         _, image = window.screenshot()
         assert image.shape == (240, 320, 3)
-        # the patch's centre is the window's centre in the top view (a little low)
-        window.xdotool("mousemove", "--window", window.id, "160", "128", "click", "3")
+        # the patch's centre is the middle of the map, left of the side panel (a little low)
+        x = str(round(160 * (1 - PANEL)))
+        window.xdotool("mousemove", "--window", window.id, x, "128", "click", "3")
         deadline = time.monotonic() + 20
         while "covered, reached" not in window.output() and time.monotonic() < deadline:
             time.sleep(0.1)
-        match = re.search(r"bloomfront: ([\d.]+), ([\d.]+): covered, reached 2024-07-01 "
-                          r"06:\d\d \(\+([\d.]+) h\)", window.output())
+        match = re.search(
+            r"bloomfront: ([\d.]+), ([\d.]+): covered, reached 2024-07-01 "
+            r"06:\d\d \(\+([\d.]+) h\)",
+            window.output(),
+        )
         assert match, window.output()
         # the clicked point's own arrival: its distance beyond the starting disc over growth
         x, y = PROJECTION.forward(np.array([float(match[1])]), np.array([float(match[2])]))

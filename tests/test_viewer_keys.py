@@ -191,6 +191,7 @@ def test_every_key_is_documented():
         "o",
         "r",
         "a",
+        "i",
         "s",
         "h",
         "q",

@@ -7,12 +7,19 @@ takes it and a member's :class:`~app.ensemble.perturb.Perturbation`, steps the s
 each output time exactly as ``bloomfront run`` does, and returns a :class:`MemberResult` of
 small arrays (the arrival map as float32, the covered masks packed as bits), so that
 little crosses the network.
+
+A member runs on :data:`MEMBER_THREADS` solver (numba) thread wherever it runs: a parallel
+sum's order depends on the threads, so a member's bits would otherwise depend on the
+machine; the members run side by side instead, one per worker.
 """
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 import solver
@@ -20,7 +27,21 @@ from app import forcing
 from app.ensemble.perturb import Perturbation
 from app.outputs.cover import CoverTracker
 
-__all__ = ["MemberBase", "MemberResult", "Wind", "run_member", "warm_up"]
+__all__ = ["MEMBER_THREADS", "MemberBase", "MemberResult", "Wind", "run_member", "warm_up"]
+
+#: Solver (numba) threads of one member, wherever it runs.
+MEMBER_THREADS = 1
+
+
+@contextlib.contextmanager
+def _member_threads() -> Iterator[None]:
+    """Run the solver on :data:`MEMBER_THREADS` in this thread, then as before."""
+    before = numba.get_num_threads()  # per thread in numba: a worker's task thread's own
+    numba.set_num_threads(min(MEMBER_THREADS, numba.config.NUMBA_NUM_THREADS))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
 
 
 @dataclass(frozen=True)
@@ -156,7 +177,7 @@ class MemberResult:
 
 
 def run_member(base: MemberBase, perturbation: Perturbation) -> MemberResult:
-    """Run one member to the last output time.
+    """Run one member to the last output time, on :data:`MEMBER_THREADS` solver thread.
 
     Parameters
     ----------
@@ -175,6 +196,11 @@ def run_member(base: MemberBase, perturbation: Perturbation) -> MemberResult:
     solver.SolverError
         When the solver refuses the member's values.
     """
+    with _member_threads():
+        return _run_member(base, perturbation)
+
+
+def _run_member(base: MemberBase, perturbation: Perturbation) -> MemberResult:
     sim = base.simulation(perturbation)
     tracker = None
     if base.points_xy is not None:
@@ -208,4 +234,5 @@ def warm_up(settings: dict) -> None:
     domain = solver.Domain(solid, 10.0)
     phi0 = solver.seeds_to_phi(domain, [(55.0, 55.0, 20.0)])
     sim = solver.Simulation(domain, phi0, growth=0.01, drift=(0.01, 0.0), **settings)
-    sim.advance(60.0)
+    with _member_threads():
+        sim.advance(60.0)

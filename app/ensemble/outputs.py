@@ -48,6 +48,7 @@ __all__ = [
     "Statistics",
     "names",
     "quantiles",
+    "show_probability",
     "statistics",
     "write",
 ]
@@ -226,6 +227,26 @@ def _description(stats, case, scenario, failed, asked, prob_files) -> dict:
     }
 
 
+def show_probability(scene, probability: np.ndarray) -> None:
+    """Draw P(covered) over the lake as the ensemble's frames and viewer show it.
+
+    Parameters
+    ----------
+    scene : app.scene.Scene
+        Where to draw (its layer :data:`LAYER_TITLE`, updated in place).
+    probability : ndarray (ny, nx)
+        P(covered); points no member covers are left clear, and the contour lines
+        follow the edge of those.
+    """
+    scene.show_layer(
+        LAYER_TITLE,
+        probability,
+        clim=(0.0, 1.0),
+        levels=LAYER_LEVELS,
+        clear=~(probability > 0),
+    )
+
+
 def _frames(path: Callable[[str], Path], stats: Statistics, case: Case) -> None:
     """Render the probability at each output time over the lake."""
     import imageio.v3 as iio
@@ -236,8 +257,7 @@ def _frames(path: Callable[[str], Path], stats: Statistics, case: Case) -> None:
     with Scene(case, off_screen=True) as scene:
         for k, t in enumerate(stats.times):
             scene.update(phi=clear, time=float(t), area_m2=float(stats.area_mean[k]))
-            shown = np.where(stats.probability[k] > 0, stats.probability[k], np.nan)
-            scene.show_layer(LAYER_TITLE, shown, clim=(0.0, 1.0), levels=LAYER_LEVELS)
+            show_probability(scene, stats.probability[k])
             target = path(f"frames/frame_{k:04d}.png")
             with atomic_path(target) as tmp:
                 iio.imwrite(tmp, scene.screenshot(), extension=".png")

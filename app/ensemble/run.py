@@ -4,8 +4,10 @@ The lake grid, the start and the forcing are built once, where the ensemble star
 (:func:`build_base`), and shipped once to each worker (``Client.scatter(broadcast=True)``);
 every member is then one task, :func:`app.ensemble.member.run_member`, that returns small
 arrays. Each worker loads the solver's compiled (numba-cached) kernels before the members
-start. A member that raises is run once more; when it fails again it is left out and
-reported, and the ensemble goes on with the others.
+start; a LocalCluster has one worker of one thread per core, and each member runs on one
+solver thread (:data:`~app.ensemble.member.MEMBER_THREADS`). A member that raises is run
+once more; when it fails again it is left out and reported, and the ensemble goes on with
+the others.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from app.outputs.points import WatchPoints
 from app.scenario import Scenario, TerrainSpec
 from app.setup import build_case, initial_phi, make_drift, make_growth
 
-__all__ = ["EnsembleResult", "build_base", "run_ensemble", "run_members"]
+__all__ = ["EnsembleResult", "build_base", "local_cluster", "run_ensemble", "run_members"]
 
 #: Seconds before the progress bar shows, so that a quick ensemble prints nothing.
 PROGRESS_DELAY_S = 0.5
@@ -198,7 +200,7 @@ def _serial(base, perturbations, bar) -> tuple[list[MemberResult], list[tuple[in
 def _client(scheduler: str | None, workers: int | None):
     """Yield a dask Client: on ``scheduler``, else on a new LocalCluster of ``workers``."""
     try:
-        from dask.distributed import Client, LocalCluster
+        from dask.distributed import Client
     except ImportError:
         raise AppError(
             "dask.distributed is not installed: pip install 'dask[distributed]', or run the "
@@ -215,20 +217,46 @@ def _client(scheduler: str | None, workers: int | None):
         with client:
             yield client
         return
-    count = workers or os.cpu_count() or 1
-    threads = max(1, (os.cpu_count() or 1) // count)  # the solver's threads in each worker
-    with (
-        LocalCluster(
-            n_workers=count,
+    with local_cluster(workers) as cluster, Client(cluster) as client:
+        yield client
+
+
+def local_cluster(workers: int | None = None):
+    """Return a new dask LocalCluster on this machine for the members.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Worker processes, of one thread each (default: one per core).
+
+    Returns
+    -------
+    dask.distributed.LocalCluster
+        Started; close it (``with``) when done.
+    """
+    import dask
+    from dask.distributed import LocalCluster
+
+    # dask starts its workers with MALLOC_TRIM_THRESHOLD_=65536, which stops glibc from
+    # reusing freed arrays: every temporary of the solver is then new pages, and a member
+    # took 25 % longer than here (benchmarks/ensemble.py); a worker that holds one member
+    # at a time takes the next as it finishes, so that the last ones share out best; and
+    # without a dashboard, no profiler or system monitor samples the workers (2 % of a member)
+    with dask.config.set(
+        {
+            "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+            "distributed.scheduler.worker-saturation": 1.0,
+            "distributed.worker.profile.enabled": False,
+            "distributed.admin.system-monitor.interval": "5s",
+        }
+    ):
+        return LocalCluster(
+            n_workers=workers or os.cpu_count() or 1,
             threads_per_worker=1,
             processes=True,
             dashboard_address=None,
             silence_logs=logging.ERROR,
-            env={"NUMBA_NUM_THREADS": str(threads)},
-        ) as cluster,
-        Client(cluster) as client,
-    ):
-        yield client
+        )
 
 
 def _distributed(client, base, perturbations, bar):

@@ -1285,7 +1285,10 @@ def sample_cf_on_lake(
             field.time_s,
             field.path,
         )
+        inside = ((wlon >= np.nanmin(field.lon)) & (wlon <= np.nanmax(field.lon))
+                  & (wlat >= np.nanmin(field.lat)) & (wlat <= np.nanmax(field.lat)))
         if field.lon.size < 2 or field.lat.size < 2:
+            _refuse_outside(field.path, inside, span, wlon, wlat)
             raise ScenarioError(
                 f"{field.path}: the grid has {field.lon.size} x {field.lat.size} points over "
                 "the lake; a field needs 2 or more of each around it"

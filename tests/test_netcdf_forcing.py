@@ -303,3 +303,14 @@ def test_an_unstructured_mesh_current_is_interpolated_on_its_triangles(tmp_path)
     lon_grid, _ = grid_lonlat(case.domain, case.projection)
     ux, _ = drift_at(case)
     np.testing.assert_allclose(ux, 0.05 + 0.5 * (lon_grid[~case.domain.solid] - 120.0), atol=1e-6)
+
+
+def test_a_regular_grid_far_from_the_lake_is_refused_as_not_overlapping(tmp_path):
+    lon, lat = np.array([20.0, 20.2, 20.4]), np.array([11.0, 11.2, 11.4])
+    write(tmp_path, "far.nc",
+          {"u": (("lat", "lon"), np.full((3, 3), 0.1), {"units": "m s-1"}),
+           "v": (("lat", "lon"), np.zeros((3, 3)), {"units": "m s-1"})},
+          {"lat": ("lat", lat, {"units": "degrees_north"}),
+           "lon": ("lon", lon, {"units": "degrees_east"})})
+    with pytest.raises(ScenarioError, match=r"far.nc: the grid \(.*\) does not overlap the lake"):
+        build_case(scenario(tmp_path, '[drift]\nfield = "far.nc"\n'))

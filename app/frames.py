@@ -1,7 +1,8 @@
 """Off-screen export: numbered PNG frames and an MP4 or GIF movie of a :class:`~app.scene.Scene`.
 
 Every file is written under a temporary name in its folder and renamed when complete, so
-an interrupted export leaves no half-written frame, and a failed one no movie. The same
+an interrupted export leaves no half-written frame, and a failed one no movie. Each PNG is
+encoded in a background thread while the next frame renders. The same
 input gives the same frames: the scene's theme and window size are fixed and nothing
 depends on the clock.
 """
@@ -11,6 +12,7 @@ from __future__ import annotations
 import errno
 import os
 import shutil
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -30,6 +32,22 @@ MOVIE_SUFFIXES = (".mp4", ".gif")
 #: zlib level of the PNG frames: 1 encodes about 3x faster than Pillow's default 6, for
 #: files about 40 % larger (benchmarks/frames.py)
 PNG_COMPRESS_LEVEL = 1
+
+
+def _write_png(target: Path, frame: np.ndarray) -> Path:
+    """Write ``frame`` as the PNG ``target`` through a temporary name; return ``target``.
+
+    Raises
+    ------
+    OSError
+        Naming ``target`` (not its temporary name), when it cannot be written.
+    """
+    try:
+        with atomic_path(target) as tmp:
+            iio.imwrite(tmp, frame, extension=".png", compress_level=PNG_COMPRESS_LEVEL)
+    except OSError as err:
+        raise OSError(err.errno, err.strerror or str(err), str(target)) from None
+    return target
 
 
 def _even(frame: np.ndarray) -> np.ndarray:
@@ -130,6 +148,9 @@ def check_movie_name(movie: str | Path) -> Path:
 class FrameWriter:
     """Render a scene to numbered PNG frames and, optionally, a movie.
 
+    Each frame's PNG is encoded in a background thread while the next frame renders; an
+    error writing it is raised by the next :meth:`write` or by :meth:`close`.
+
     Parameters
     ----------
     scene : Scene
@@ -174,6 +195,8 @@ class FrameWriter:
                 ) from err
         self._movie = None if self.movie_path is None else _Movie(self.movie_path, fps)
         self.paths: list[Path] = []
+        self._encoder = ThreadPoolExecutor(max_workers=1, thread_name_prefix="bloomfront-png")
+        self._pending: Future[Path] | None = None
 
     def frame_path(self, index: int) -> Path:
         """Return the PNG path of frame ``index`` (``frame_0007.png``)."""
@@ -195,32 +218,61 @@ class FrameWriter:
         Raises
         ------
         OSError
-            Naming the frame (or the movie), when it cannot be written.
+            Naming the frame (or the movie), when it cannot be written; a frame's PNG
+            error may be that of the frame before, encoded while this one rendered.
         """
         self.scene.update()
         frame = self.scene.screenshot()
-        target = self.frame_path(index)
-        try:
-            with atomic_path(target) as tmp:
-                iio.imwrite(tmp, frame, extension=".png", compress_level=PNG_COMPRESS_LEVEL)
-        except OSError as err:  # named by its final name, not the temporary one
-            raise OSError(err.errno, err.strerror or str(err), str(target)) from None
-        self.paths.append(target)
+        self._flush()
+        # the frame is a fresh array, not read again here: the thread may encode it
+        self._pending = self._encoder.submit(_write_png, self.frame_path(index), frame)
         if self._movie is not None:
             self._movie.append(frame)
         return frame
 
+    def _flush(self) -> None:
+        """Wait for the PNG being encoded; raise its error (the frame's final name)."""
+        pending, self._pending = self._pending, None
+        if pending is not None:
+            self.paths.append(pending.result())
+
     def close(self) -> None:
-        """Finish the movie: rename its temporary file into place (nothing if no frame)."""
+        """Wait for the last PNG, then finish the movie (nothing if no frame).
+
+        The movie's temporary file is renamed into place.
+
+        Raises
+        ------
+        OSError
+            Naming the frame or the movie that could not be written; the movie is then
+            removed.
+        """
+        try:
+            self._flush()
+        except BaseException:
+            self.abort()
+            raise
         movie, self._movie = self._movie, None
-        if movie is not None:
-            movie.close()
+        try:
+            if movie is not None:
+                movie.close()
+        finally:
+            self._encoder.shutdown()
 
     def abort(self) -> None:
-        """Stop without a movie: the temporary movie file is removed, frames are kept."""
-        movie, self._movie = self._movie, None
-        if movie is not None:
-            movie.abort()
+        """Stop without a movie: the temporary movie file is removed, frames are kept.
+
+        The PNG being encoded is finished first (or, if it fails, leaves nothing).
+        """
+        try:
+            self._flush()
+        except Exception:  # noqa: BLE001 - already failing: the first error is the one raised
+            pass
+        finally:
+            self._encoder.shutdown()
+            movie, self._movie = self._movie, None
+            if movie is not None:
+                movie.abort()
 
     def __enter__(self) -> FrameWriter:
         return self

@@ -292,11 +292,19 @@ def _off_walls(line: pv.PolyData, clearance: np.ndarray, origin, spacing) -> pv.
     points = np.asarray(line.points)
     at = [(points[:, 1] - origin[1]) / spacing[1], (points[:, 0] - origin[0]) / spacing[0]]
     keep = ndimage.map_coordinates(clearance, at, order=1, mode="nearest") >= 1.0 - 1e-6
+    return _keep_segments(line, keep)
+
+
+def _keep_segments(line: pv.PolyData, keep: np.ndarray) -> pv.PolyData:
+    """Keep the segments of ``line`` whose two ends are ``keep`` (a bool per point)."""
     pairs = _segments(np.asarray(line.lines))
     pairs = pairs[keep[pairs].all(axis=1)]
     used, index = np.unique(pairs, return_inverse=True)
     cells = np.column_stack([np.full(len(pairs), 2), index.reshape(-1, 2)]).ravel()
-    return pv.PolyData(points[used], lines=cells if len(pairs) else None)
+    kept = pv.PolyData(np.asarray(line.points)[used], lines=cells if len(pairs) else None)
+    for name in line.point_data.keys():
+        kept.point_data[name] = np.asarray(line.point_data[name])[used]
+    return kept
 
 
 def water_polygon(shore: shapely.MultiPolygon, z: float) -> pv.PolyData:
@@ -388,6 +396,14 @@ def carried(case: Case, times: np.ndarray) -> np.ndarray:
     steps = 0.5 * (velocity[1:] + velocity[:-1]) * np.diff(samples)[:, None]
     distance = np.vstack([np.zeros(2), np.cumsum(steps, axis=0)])
     return np.column_stack([np.interp(times, samples, distance[:, k]) for k in (0, 1)])
+
+
+def _inside(lines: pv.PolyData, shore: shapely.MultiPolygon) -> pv.PolyData:
+    """Keep the segments of ``lines`` whose two ends lie in the water of ``shore``."""
+    if lines.n_points == 0:
+        return lines
+    points = np.asarray(lines.points)
+    return _keep_segments(lines, shapely.contains_xy(shore, points[:, 0], points[:, 1]))
 
 
 def _widen(bounds, fraction: float) -> tuple[float, float, float, float]:
@@ -526,6 +542,7 @@ class Scene:
             else water_polygon(self._shore, 0.5 * self._lift)
         )
         self.plotter.add_mesh(water, color=WATER_RGB, ambient=0.2, specular=0.3, name="water")
+        self._water = water
         self.shore = None
         if self._shore is not None:
             self.shore = shore_lines(self._shore, 1.8 * self._lift)
@@ -656,16 +673,24 @@ class Scene:
         self.texture.interpolate = True
         self.texture.mipmap = False
         self.texture.repeat = False
+        overlay = self._overlay(water, self._lift, (height, width))
+        self.plotter.add_mesh(overlay, texture=self.texture, lighting=False, name="bloom")
+
+    def _overlay(self, water: pv.PolyData, z: float, texels: tuple[int, int]) -> pv.PolyData:
+        """Copy ``water`` to height ``z``, mapping an image of ``texels`` onto the grid.
+
+        The first and last texel centres lie on the grid's edges.
+        """
+        height, width = texels
         overlay = water.copy()
-        overlay.points[:, 2] = self._lift
-        # texel centres on the grid's nodes: the first and last texel centres at the edges
+        overlay.points[:, 2] = z
         x0, x1, y0, y1 = self.bounds
         fx = (overlay.points[:, 0] - x0) / max(x1 - x0, 1e-12)
         fy = (overlay.points[:, 1] - y0) / max(y1 - y0, 1e-12)
         overlay.active_texture_coordinates = np.column_stack(
             [(0.5 + fx * (width - 1)) / width, (0.5 + fy * (height - 1)) / height]
         )
-        self.plotter.add_mesh(overlay, texture=self.texture, lighting=False, name="bloom")
+        return overlay
 
     # -- per frame ----------------------------------------------------------------------
 
@@ -848,6 +873,7 @@ class Scene:
         if values is None:
             if layer is not None:
                 self.plotter.remove_actor(f"layer {title}")
+                self.plotter.remove_actor(f"layer {title} clipped")
                 self.plotter.remove_actor(f"layer {title} lines")
                 self.plotter.remove_scalar_bar(title)
                 del self._layers[title]
@@ -890,6 +916,8 @@ class Scene:
         else:
             layer.point_data[title][:] = coloured
             layer.point_data[title].Modified()
+        if self._shore is not None:
+            self._clip_layer(title, coloured)
         if levels:
             # where there is no value (land), the nearest value: lines do not follow shores
             blank = np.isnan(shown).reshape(self._solid.shape)
@@ -903,6 +931,8 @@ class Scene:
             source.point_data.clear()
             source.point_data[title] = filled.ravel()
             lines = source.contour(list(levels), scalars=title, method="contour")
+            if self._shore is not None:
+                lines = _inside(lines, self._shore)
             if lines.n_points:
                 lines.points[:, 2] = 1.8 * self._lift
             self.plotter.add_mesh(
@@ -913,6 +943,43 @@ class Scene:
                 name=f"layer {title} lines",
                 reset_camera=False,
             )
+
+    def _clip_layer(self, title: str, coloured: np.ndarray) -> None:
+        """Draw layer ``title`` as a texture on the outline's water, not on the grid.
+
+        The grid's actor then only holds the colour map (its colour bar) and is hidden;
+        the outline's water beyond the grid's takes its nearest water node's colour.
+        """
+        actor = self.plotter.actors[f"layer {title}"]
+        actor.visibility = False
+        ny, nx = self._solid.shape
+        values = np.asarray(coloured, dtype=float).reshape(ny, nx)
+        if self._nearest_water is not None:
+            values = np.where(self._solid, values[tuple(self._nearest_water)], values)
+        table = actor.mapper.lookup_table
+        rgba = pv.convert_array(table.MapScalars(pv.convert_array(values.ravel()), 0, -1))
+        rgba[np.isnan(values.ravel()), 3] = 0  # clear, as nan_opacity = 0 leaves it
+        name = f"layer {title} clipped"
+        if name in self.plotter.actors:
+            texture = self.plotter.actors[name].texture
+            image = texture.to_image()
+            image.point_data[image.point_data.active_scalars_name][:] = rgba
+            image.point_data[image.point_data.active_scalars_name].Modified()
+            texture.Modified()
+            return
+        image = pv.ImageData(dimensions=(nx, ny, 1))
+        image.point_data["rgba"] = rgba
+        texture = pv.Texture(image)
+        texture.interpolate = True
+        texture.repeat = False
+        self.plotter.add_mesh(
+            self._overlay(self._water, 1.5 * self._lift, (ny, nx)),
+            texture=texture,
+            lighting=False,
+            opacity=actor.prop.opacity,
+            name=name,
+            reset_camera=False,
+        )
 
     def _draw_points(self, time: float) -> None:
         """Mark the watch points with their names, and their arrival once reached."""

@@ -786,7 +786,7 @@ def build_case(scenario: Scenario) -> Case:
         shore_segment=scenario.output.shore_segment,
         isochrone_every=scenario.output.isochrone_every,
         credits=data_credits(scenario),
-        wind=wind_function(scenario, drift),
+        wind=wind_function(scenario, drift, ~domain.solid),
         shore=shore[0] if shore else None,
         drift=drift,
     )

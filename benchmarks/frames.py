@@ -3,6 +3,7 @@
 Run from the repository root::
 
     .venv/bin/python benchmarks/frames.py [--cells 1000] [--size 1280x960] [--frames 5]
+        [--no-anti-aliasing]
 
 It builds the built-in Taihu scenario (oblique camera, terrain, furniture) at ``--cells``
 with the app's own code and prints, from one run, the median time per frame of
@@ -12,7 +13,10 @@ with the app's own code and prints, from one run, the median time per frame of
   (as the bloom's is), rendered, read back and written as PNG;
 - the app's frame: :meth:`app.scene.Scene.update` from the simulation, the render and read
   back (:meth:`~app.scene.Scene.screenshot`), and the PNG written as
-  :class:`app.frames.FrameWriter` writes it; each part separately.
+  :class:`app.frames.FrameWriter` writes it; each part separately;
+- the frame writer itself (:class:`app.frames.FrameWriter`), whose PNG is encoded in a
+  background thread while the next frame renders: its wall time over the frames, the
+  last PNG waited for, per frame.
 
 The issue's target is at most 0.15 s a frame at 1280x960 and 1000 cells, PNG included.
 Timings are medians over ``--frames`` frames (the machine may be shared); the simulation is
@@ -26,6 +30,7 @@ import dataclasses
 import os
 import tempfile
 import time
+import timeit
 from pathlib import Path
 
 import imageio.v3 as iio
@@ -35,7 +40,7 @@ os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkOSOpenGLRenderWindow")
 
 import pyvista as pv  # noqa: E402 (after the window class is chosen)
 
-from app.frames import PNG_COMPRESS_LEVEL  # noqa: E402
+from app.frames import PNG_COMPRESS_LEVEL, FrameWriter  # noqa: E402
 from app.scenario import default_scenario, parse_size  # noqa: E402
 from app.scene import Scene  # noqa: E402
 from app.setup import build_case  # noqa: E402
@@ -79,13 +84,19 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--cells", type=int, default=1000)
     parser.add_argument("--size", default="1280x960")
     parser.add_argument("--frames", type=int, default=5)
+    parser.add_argument(
+        "--anti-aliasing",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="render.anti_aliasing (SSAA); on by default, as in the app",
+    )
     args = parser.parse_args(argv)
     size = parse_size(args.size, "--size")
     scenario = default_scenario()
     scenario = dataclasses.replace(
         scenario,
         grid=dataclasses.replace(scenario.grid, cells=args.cells, spacing=None),
-        render=dataclasses.replace(scenario.render, size=size),
+        render=dataclasses.replace(scenario.render, size=size, anti_aliasing=args.anti_aliasing),
     )
     case = build_case(scenario)
     with tempfile.TemporaryDirectory() as tmp, Scene(case) as scene:
@@ -100,12 +111,18 @@ def main(argv: list[str] | None = None) -> None:
             parts["render"].append(time.perf_counter() - start)
             parts["png"].append(write_png(folder / "frame.png", frame))
         app = {name: float(np.median(times)) for name, times in parts.items()}
+        start = timeit.default_timer()
+        with FrameWriter(scene, folder / "writer") as writer:
+            for k in range(args.frames):
+                writer.write(k)
+        pipelined = (timeit.default_timer() - start) / args.frames
         base_render, base_png = baseline(size, scene.bloom.shape, args.frames, folder)
     ny, nx = case.domain.shape
     total, base = sum(app.values()), base_render + base_png
     print(
         f"grid {nx} x {ny} nodes, frames {size[0]}x{size[1]}, texture "
-        f"{scene.bloom.shape[1]}x{scene.bloom.shape[0]}, median of {args.frames} frames"
+        f"{scene.bloom.shape[1]}x{scene.bloom.shape[0]}, median of {args.frames} frames, "
+        f"anti-aliasing {'on' if args.anti_aliasing else 'off'}"
     )
     print(
         f"baseline (one textured quad): render {base_render:.3f} s + PNG {base_png:.3f} s "
@@ -115,6 +132,10 @@ def main(argv: list[str] | None = None) -> None:
         f"bloomfront: update {app['update']:.3f} s + render {app['render']:.3f} s + PNG "
         f"{app['png']:.3f} s = {total:.3f} s a frame ({total / base:.1f}x the baseline; "
         "target <= 0.15 s)"
+    )
+    print(
+        f"frame writer, PNG in the background: {pipelined:.3f} s a frame, PNG included "
+        f"({pipelined / base:.1f}x the baseline; target <= 0.15 s)"
     )
 
 

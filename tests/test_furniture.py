@@ -9,6 +9,7 @@ import tomllib
 
 import numpy as np
 import pytest
+import xarray as xr
 from test_render import make_case, to_pixels
 
 from app.render.furniture import (
@@ -217,3 +218,54 @@ def test_a_constant_wind_and_a_case_with_wind_pickles(tmp_path):
     case = build_case(osm_scenario(tmp_path))
     again = pickle.loads(pickle.dumps(case.wind))
     assert again(1800.0) == pytest.approx(case.wind(1800.0))
+
+
+def test_the_wind_arrow_shows_the_lake_mean_of_a_wind_field(tmp_path):
+    from test_netcdf_forcing import curvilinear_current, era5
+    from test_netcdf_forcing import scenario as netcdf_scenario
+
+    # layers at 23:00, 00:30 and 02:00 UTC (the run starts at 00:00): from the west, then
+    # from the south
+    era5(
+        tmp_path,
+        u10=np.array([10.0, 10.0, 0.0])[:, None, None],
+        v10=np.array([0, 0, 10.0])[:, None, None],
+    )
+    view = '[render]\nsize = "320x240"\ncamera = "top"\n'
+    drift = '[drift]\nwind_field = "era5.nc"\nwind_deflection = 30\n'
+    case = build_case(netcdf_scenario(tmp_path, drift + view))
+    assert case.wind(1800.0) == pytest.approx((10.0, 270.0), abs=1e-3)  # over water only
+    assert case.wind(7200.0) == pytest.approx((10.0, 180.0), abs=1e-3)
+    assert case.wind(4500.0) == pytest.approx((math.hypot(5, 5), 225.0), abs=1e-3)
+    with Scene(case) as scene:
+        f = scene.furniture
+        scene.update(time=1800.0)
+        scene.screenshot()
+        assert angle_between(f.wind_screen, (1.0, 0.0)) < 1.0  # from the west: eastward
+        assert "10.0 m/s from W" in scene.plotter.actors["furniture wind label"].input
+        scene.update(time=7200.0)
+        scene.screenshot()
+        assert angle_between(f.wind_screen, (0.0, 1.0)) < 1.0  # from the south: northward
+    # with a current, the wind alone
+    curvilinear_current(tmp_path, 10.0, 0.0)
+    drift = '[drift]\nfield = "currents.nc"\nwind_field = "era5.nc"\n'
+    case = build_case(netcdf_scenario(tmp_path, drift + view))
+    assert case.wind(1800.0) == pytest.approx((10.0, 270.0), abs=1e-3)
+    assert case.wind(7200.0) == pytest.approx((10.0, 180.0), abs=1e-3)
+
+
+def test_a_steady_wind_field_with_a_constant_current(tmp_path):
+    from test_netcdf_forcing import era5
+    from test_netcdf_forcing import scenario as netcdf_scenario
+
+    era5(tmp_path, u10=0.0, v10=-8.0)  # from the north
+    data = xr.open_dataset(tmp_path / "era5.nc").isel(time=0).drop_vars("time").load()
+    data.to_netcdf(tmp_path / "steady.nc")  # no time: a steady field
+    drift = '[drift]\nspeed = 0.1\ntowards = 90\nwind_field = "steady.nc"\n'
+    case = build_case(netcdf_scenario(tmp_path, drift))
+    assert not callable(case.drift)
+    assert case.wind(0.0) == pytest.approx((8.0, 0.0), abs=1e-3)
+    assert case.wind(1e5) == pytest.approx((8.0, 0.0), abs=1e-3)
+    # a wind factor of 0 drifts nothing: no wind to show
+    case = build_case(netcdf_scenario(tmp_path, drift + "wind_factor = 0\n"))
+    assert case.wind is None

@@ -12,7 +12,7 @@ import pytest
 from test_render import bloom_mask, make_case
 
 from app.errors import AppError
-from app.frames import FrameWriter
+from app.frames import PNG_COMPRESS_LEVEL, FrameWriter
 from app.scene import Scene
 
 pytestmark = pytest.mark.plotting
@@ -174,3 +174,58 @@ def test_frames_folder_that_cannot_be_made(tmp_path):
             FrameWriter(scene, tmp_path / "file" / "frames")
     finally:
         scene.close()
+
+
+def test_png_is_the_rendered_frame_bit_for_bit(tmp_path):
+    """The PNG encoded in the background holds exactly the pixels that were rendered."""
+    case = make_case()
+    scene = Scene(case)
+    try:
+        with FrameWriter(scene, tmp_path / "frames") as frames:
+            shown = []
+            for k in range(2):
+                if k:
+                    case.simulation.advance(STEP)
+                shown.append(frames.write(k))
+                shown[-1] = shown[-1].copy()
+    finally:
+        scene.close()
+    for k, frame in enumerate(shown):
+        png = frames.frame_path(k)
+        assert np.array_equal(iio.imread(png), frame)
+        # the same bytes as a PNG written in the foreground at the same level
+        assert png.read_bytes() == iio.imwrite(
+            "<bytes>", frame, extension=".png", compress_level=PNG_COMPRESS_LEVEL
+        )
+
+
+def test_a_png_that_cannot_be_written_fails_the_export_by_its_name(tmp_path):
+    (tmp_path / "frames" / "frame_0001.png").mkdir(parents=True)  # in the way of frame 1
+    scene = Scene(make_case())
+    try:
+        with pytest.raises(OSError, match=r"frame_0001\.png") as error:
+            with FrameWriter(scene, tmp_path / "frames", movie=tmp_path / "m.mp4") as fw:
+                fw.write(0)
+                fw.write(1)
+                fw.write(2)  # frame 1's error, encoded while this one rendered
+    finally:
+        scene.close()
+    assert "partial" not in str(error.value)
+    assert not (tmp_path / "m.mp4").exists()
+    assert (tmp_path / "frames" / "frame_0000.png").is_file()
+    assert fw.paths == [tmp_path / "frames" / "frame_0000.png"]
+    assert leftovers(tmp_path) == []
+
+
+def test_the_last_png_error_is_raised_by_close(tmp_path):
+    (tmp_path / "frames" / "frame_0000.png").mkdir(parents=True)
+    scene = Scene(make_case())
+    try:
+        fw = FrameWriter(scene, tmp_path / "frames", movie=tmp_path / "m.gif")
+        fw.write(0)
+        with pytest.raises(OSError, match=r"frame_0000\.png"):
+            fw.close()
+    finally:
+        scene.close()
+    assert not (tmp_path / "m.gif").exists()
+    assert leftovers(tmp_path) == []

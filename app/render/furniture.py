@@ -163,7 +163,9 @@ class StationWind:
         return math.hypot(u, v), round(math.degrees(math.atan2(-u, -v)), 6) % 360.0
 
 
-def wind_function(scenario: Scenario, drift: object) -> StationWind | None:
+def wind_function(
+    scenario: Scenario, drift: object, water: np.ndarray | None = None
+) -> StationWind | None:
     """Return the wind of a scenario at a time, or None when the drift is no wind.
 
     Parameters
@@ -171,23 +173,70 @@ def wind_function(scenario: Scenario, drift: object) -> StationWind | None:
     scenario : Scenario
         Its ``drift`` section.
     drift : object
-        The drift argument built from it (a :class:`app.forcing.StationDrift` for a station).
+        The drift argument built from it (:func:`app.setup.make_drift`): a
+        :class:`app.forcing.StationDrift` for a station, a
+        :class:`app.forcing.GriddedDrift` (or a steady pair of arrays) for a wind field, a
+        :class:`app.forcing.CombinedDrift` of a current and a wind.
+    water : numpy.ndarray of bool, optional
+        The lake's water nodes (ny, nx), over which a gridded wind is averaged; all the
+        grid's nodes without it.
 
     Returns
     -------
     StationWind or None
-        ``wind(t) -> (speed in m/s, direction from in degrees)``: a station's samples, or
-        one sample of a constant wind.
+        ``wind(t) -> (speed in m/s, direction from in degrees)``: a station's samples, one
+        sample of a constant wind, or the lake-mean wind of a wind field at its times
+        (linear in between, as the field is). None also for a wind field with
+        ``wind_factor = 0`` (its drift tells no wind), and for a steady wind field summed
+        with a steady current field into one drift (the two cannot be told apart).
     """
     spec = scenario.drift
-    if spec.kind == "wind":
+    if "wind" in spec.kinds:
         east, north = forcing.towards_vector(spec.wind_speed, spec.wind_from + 180.0)
         return StationWind(np.zeros(1), east, north)
-    if isinstance(drift, forcing.StationDrift):
-        series = drift.series
-        east, north = forcing.towards_vector(series.speed, series.direction + 180.0)
-        return StationWind(drift.t, east, north)
-    return None
+    if "station" in spec.kinds:
+        parts = drift.parts if isinstance(drift, forcing.CombinedDrift) else (drift,)
+        for part in parts:
+            if isinstance(part, forcing.StationDrift):
+                series = part.series
+                east, north = forcing.towards_vector(series.speed, series.direction + 180.0)
+                return StationWind(part.t, east, north)
+        return None
+    if "wind_field" not in spec.kinds or spec.wind_factor == 0:
+        return None
+    part = _wind_part(spec, drift)
+    if part is None:
+        return None
+    ux, uy, times = (
+        (part.ux, part.uy, part.time_s)
+        if isinstance(part, forcing.GriddedDrift)
+        else (*part, None)
+    )
+    layers = [np.asarray(c, dtype=float) for c in (ux, uy)]
+    if times is None:  # one layer
+        layers = [c[None] for c in layers]
+    shape = layers[0].shape[1:]
+    mask = np.ones(shape, dtype=bool) if water is None else np.asarray(water, dtype=bool)
+    # the mean of the drift interpolated in time is the mean's interpolation
+    east, north = (c[:, mask].mean(axis=1) for c in layers)
+    # the drift is the wind scaled by the wind factor and turned by the deflection
+    east, north = forcing.rotate_clockwise(east, north, -spec.wind_deflection)
+    east, north = east / spec.wind_factor, north / spec.wind_factor
+    return StationWind(np.zeros(1) if times is None else times, east, north)
+
+
+def _wind_part(spec, drift: object) -> object | None:
+    """Return the wind field's own drift within ``drift`` (None where it was summed away)."""
+    if isinstance(drift, forcing.CombinedDrift):
+        return drift.parts[spec.kinds.index("wind_field")]
+    if len(spec.kinds) == 1:
+        return drift
+    others = [kind for kind in spec.kinds if kind != "wind_field"]
+    if others != ["constant"]:
+        return None
+    # a steady wind field and a constant current were summed: take the current off
+    ux, uy = forcing.towards_vector(spec.speed, spec.towards)
+    return np.asarray(drift[0]) - ux, np.asarray(drift[1]) - uy
 
 
 def ground_to_display(renderer, direction: tuple[float, float]) -> tuple[float, float]:

@@ -196,6 +196,7 @@ class Staging:
     def __init__(self, out_dir: str | Path, *, overwrite: bool = False) -> None:
         self.out_dir = Path(out_dir)
         self.overwrite = overwrite
+        self.created = not self.out_dir.exists()
         self.out_dir.mkdir(parents=True, exist_ok=True)
         _remove_stale(self.out_dir)
         self.owned = _read_manifest(self.out_dir)
@@ -340,3 +341,22 @@ class Staging:
     def abort(self) -> None:
         """Remove everything written so far (never raises)."""
         shutil.rmtree(self.root, ignore_errors=True)
+
+    @contextlib.contextmanager
+    def aborting(self) -> Iterator[Staging]:
+        """Abort on any error in the block, leaving the output folder as it was.
+
+        The folder is removed again when it was made for this run (and is empty), and an
+        OSError is raised again naming its file's final path, never the hidden one.
+        """
+        try:
+            yield self
+        except BaseException as error:
+            self.abort()
+            if self.created:
+                with contextlib.suppress(OSError):
+                    self.out_dir.rmdir()
+            if isinstance(error, OSError) and error.filename is not None:
+                final = str(self.final(error.filename))
+                raise OSError(error.errno, error.strerror, final) from None
+            raise

@@ -188,7 +188,6 @@ def run_case(
         writes, and ``overwrite`` is not given.
     """
     out_dir = Path(out_dir)
-    created = not out_dir.exists()
     results = Results(case)  # places the watch points: refused before anything is written
     staging = Staging(out_dir, overwrite=overwrite)
     sim = case.simulation
@@ -204,69 +203,60 @@ def run_case(
 
     with contextlib.ExitStack() as stack:
         stack.callback(bar.close)
-        try:
-            staging.claim(_planned(len(times), frames) + results.names())
-            writer = None
-            if frames:
-                from app.frames import FrameWriter, check_movie_name
-                from app.scene import Scene
+        stack.enter_context(staging.aborting())
+        staging.claim(_planned(len(times), frames) + results.names())
+        writer = None
+        if frames:
+            from app.frames import FrameWriter, check_movie_name
+            from app.scene import Scene
 
-                scene = stack.enter_context(Scene(case, off_screen=True))
-                scene.watch = results.points
-                # checked by its own name: the staged one is hidden and numbered
-                target = None if movie is None else staging.elsewhere(check_movie_name(movie))
-                writer = stack.enter_context(
-                    FrameWriter(scene, staging.path("frames"), movie=target, fps=fps)
-                )
-            for index, t in enumerate(times):
-                if t > sim.time:
-                    sim.advance(float(t - sim.time), on_step=on_step)
-                area = sim.covered_area()
-                areas.append(area)
-                results.record(float(t))
-                polygons = export.covered_polygons(
-                    sim.phi, case.domain.solid, case.domain.spacing, case.domain.origin
-                )
-                features.append(
-                    export.front_feature(
-                        polygons,
-                        case.projection.inverse,
-                        float(t),
-                        when=case.start + timedelta(seconds=float(t)),
-                        properties={
-                            "area_km2": round(area / 1e6, 6),
-                            "percent_of_lake": round(100 * area / case.lake_area_m2, 6),
-                        },
-                    )
-                )
-                name = f"phi/phi_{index:04d}.vti"
-                export.write_image(staging.path(name), snapshot(case))
-                series.append((float(t), name))
-                if writer is not None:
-                    writer.write(index)
-                if on_output is not None:
-                    on_output(index, float(t))
-            if writer is not None:
-                writer.close()
-            export.write_area_csv(
-                staging.path("area.csv"), times, areas, case.lake_area_m2, case.start
+            scene = stack.enter_context(Scene(case, off_screen=True))
+            scene.watch = results.points
+            # checked by its own name: the staged one is hidden and numbered
+            target = None if movie is None else staging.elsewhere(check_movie_name(movie))
+            writer = stack.enter_context(
+                FrameWriter(scene, staging.path("frames"), movie=target, fps=fps)
             )
-            export.write_geojson(staging.path("fronts.geojson"), features, name=case.name)
-            export.write_pvd(staging.path("phi.pvd"), series)
-            export.write_image(staging.path("phi_final.vti"), snapshot(case))
-            results.write(staging.path, times, [name for _, name in series])
-            if log is not None and (text := log()):
-                write_text(staging.path(LOG), text)
-            files = staging.commit()
-        except BaseException as error:
-            staging.abort()
-            if created:
-                with contextlib.suppress(OSError):
-                    out_dir.rmdir()
-            if isinstance(error, OSError) and error.filename is not None:
-                final = str(staging.final(error.filename))
-                raise OSError(error.errno, error.strerror, final) from None
-            raise
+        for index, t in enumerate(times):
+            if t > sim.time:
+                sim.advance(float(t - sim.time), on_step=on_step)
+            area = sim.covered_area()
+            areas.append(area)
+            results.record(float(t))
+            polygons = export.covered_polygons(
+                sim.phi, case.domain.solid, case.domain.spacing, case.domain.origin
+            )
+            features.append(
+                export.front_feature(
+                    polygons,
+                    case.projection.inverse,
+                    float(t),
+                    when=case.start + timedelta(seconds=float(t)),
+                    properties={
+                        "area_km2": round(area / 1e6, 6),
+                        "percent_of_lake": round(100 * area / case.lake_area_m2, 6),
+                    },
+                )
+            )
+            name = f"phi/phi_{index:04d}.vti"
+            export.write_image(staging.path(name), snapshot(case))
+            series.append((float(t), name))
+            if writer is not None:
+                writer.write(index)
+            if on_output is not None:
+                on_output(index, float(t))
+        if writer is not None:
+            writer.close()
+        export.write_area_csv(
+            staging.path("area.csv"), times, areas, case.lake_area_m2, case.start
+        )
+        export.write_geojson(staging.path("fronts.geojson"), features, name=case.name)
+        export.write_pvd(staging.path("phi.pvd"), series)
+        export.write_image(staging.path("phi_final.vti"), snapshot(case))
+        results.write(staging.path, times, [name for _, name in series])
+        if log is not None and (text := log()):
+            write_text(staging.path(LOG), text)
+        files = staging.commit()
     movie_path = None if movie is None else Path(movie)
     reached = [] if results.points is None else [
         (p.name, float(t)) for p, t in zip(results.points.specs, results.points.tracker.first,

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 from app import units
+from app.cli import _positive_int
 from app.ensemble.outputs import QUANTILES
 from app.errors import AppError
 
@@ -23,21 +24,11 @@ __all__ = ["DEFAULT_OUT", "add_arguments", "command"]
 DEFAULT_OUT = Path("bloomfront-ensemble")
 
 
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number > 0")
-    return value
-
-
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Add the ensemble's own arguments to its parser (the scenario's are added by the CLI)."""
     p.add_argument(
         "--members",
-        type=_count,
+        type=_positive_int,
         metavar="N",
         help="members, the unperturbed one included (default: [ensemble] members, 32)",
     )
@@ -49,7 +40,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--workers",
-        type=_count,
+        type=_positive_int,
         metavar="N",
         help="workers of the LocalCluster (default: one per core); 1 runs the "
         "members here, one after the other",

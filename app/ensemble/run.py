@@ -394,9 +394,7 @@ def run_ensemble(
             )
         perturbations = draw_perturbations(spec, series_t=series_t)
     out_dir = Path(out_dir)
-    created = not out_dir.exists()
-    staging = Staging(out_dir, overwrite=overwrite)
-    try:
+    with Staging(out_dir, overwrite=overwrite).aborting() as staging:
         staging.claim(outputs.names(len(base.times), bool(case.points), frames))
         results, failed = run_members(
             base, perturbations, scheduler=scheduler, workers=workers, quiet=quiet
@@ -411,16 +409,6 @@ def run_ensemble(
             staging.path, stats, case, scenario, failed, len(perturbations), frames=frames
         )
         files = staging.commit()
-    except BaseException as error:
-        staging.abort()
-        if created:
-            with contextlib.suppress(OSError):
-                out_dir.rmdir()
-        if isinstance(error, OSError) and error.filename is not None:
-            raise OSError(
-                error.errno, error.strerror, str(staging.final(error.filename))
-            ) from None
-        raise
     return EnsembleResult(
         out_dir,
         len(perturbations),

@@ -209,6 +209,8 @@ def test_bad_input_is_one_line_and_writes_nothing(twin, tmp_path, capsys):
     assert_one_line_error(
         capsys, main(["calibrate", str(guess), "--fit", "growth.speed"]), 2, "--observed"
     )
+    empty_out = [*base[:-1], "", "--fit", "growth.speed"]  # an unset shell variable
+    assert_one_line_error(capsys, main(empty_out), 2, "is empty")
     assert not out.exists()
 
 

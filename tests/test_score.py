@@ -217,6 +217,9 @@ def test_bad_input_is_one_line_and_writes_nothing(drifting, tmp_path, capsys):
     (empty / "run.json").write_text('{"format": "something else"}', encoding="utf-8")
     assert_one_line_error(capsys, main(["score", str(empty), str(observed)]), "not a bloomfront")
     assert sorted(p.name for p in empty.iterdir()) == ["run.json"]
+    # an unset shell variable is refused, not read as the current folder
+    assert main(["score", "", str(observed)]) == 2
+    assert "RUN_DIR: '' is empty" in capsys.readouterr().err
 
 
 def test_a_missing_phi_file_is_named(drifting, tmp_path, capsys):

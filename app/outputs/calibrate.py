@@ -40,6 +40,7 @@ from scipy.optimize import minimize
 from app import units
 from app._atomic import write_text
 from app._params import suggest
+from app.cli import _folder
 from app.errors import AppError, ScenarioError
 from app.outputs.score import (
     Skill,
@@ -687,7 +688,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--out",
-        type=Path,
+        type=_folder,
         default=Path("bloomfront-out"),
         metavar="DIR",
         help="where calibration.json and the best scenario go (default ./bloomfront-out/)",

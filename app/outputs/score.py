@@ -45,6 +45,7 @@ from scipy import ndimage
 import gis
 from app import units
 from app._atomic import add_to_manifest, write_text
+from app.cli import _folder
 from app.errors import AppError, ScenarioError
 from app.export import covered_polygons, ring_area
 from app.outputs.points import front_distance
@@ -665,7 +666,7 @@ def map_spec(path: Path, args: argparse.Namespace) -> SeedMapSpec:
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Add the arguments of ``bloomfront score`` to its parser."""
     p.add_argument(
-        "run_dir", type=Path, metavar="RUN_DIR", help="output folder of 'bloomfront run'"
+        "run_dir", type=_folder, metavar="RUN_DIR", help="output folder of 'bloomfront run'"
     )
     p.add_argument(
         "observed",

@@ -625,13 +625,19 @@ def sample_on_lake(
     ScenarioError
         When the grid does not overlap the lake's water, or has no data on it at all.
     """
+    inside, span, wlon, wlat = _reach(grid, lon, lat, water)
+    _refuse_outside(grid.path, inside, span, wlon, wlat)
+    values = sample_lonlat_grid(grid, key, lon, lat, fill=np.nan)
+    return _on_lake(grid.path, key, values, water, inside, span, assumed)
+
+
+def _reach(grid: LonLatGrid, lon: np.ndarray, lat: np.ndarray, water: np.ndarray):
+    """Return which water points the grid spans, its span in words, and their lon, lat."""
     wlon, wlat = _wrap(grid, lon)[water], lat[water]
     inside = (wlon >= grid.lon[0]) & (wlon <= grid.lon[-1])
     inside &= (wlat >= grid.lat[0]) & (wlat <= grid.lat[-1])
     span = f"lon {grid.lon[0]:g} to {grid.lon[-1]:g}, lat {grid.lat[0]:g} to {grid.lat[-1]:g}"
-    _refuse_outside(grid.path, inside, span, wlon, wlat)
-    values = sample_lonlat_grid(grid, key, lon, lat, fill=np.nan)
-    return _on_lake(grid.path, key, values, water, inside, span, assumed)
+    return inside, span, wlon, wlat
 
 
 def sample_raster_on_lake(
@@ -1272,11 +1278,6 @@ def sample_cf_on_lake(
     """
     wrap = np.nanmax(field.lon) > 180.0
     lon = np.mod(lon, 360.0) if wrap else lon
-    wlon, wlat = lon[water], lat[water]
-    span = (
-        f"lon {np.nanmin(field.lon):g} to {np.nanmax(field.lon):g}, lat "
-        f"{np.nanmin(field.lat):g} to {np.nanmax(field.lat):g}"
-    )
     if field.lon.ndim == 1:
         grid = LonLatGrid(
             field.lon,
@@ -1285,10 +1286,8 @@ def sample_cf_on_lake(
             field.time_s,
             field.path,
         )
-        inside = ((wlon >= np.nanmin(field.lon)) & (wlon <= np.nanmax(field.lon))
-                  & (wlat >= np.nanmin(field.lat)) & (wlat <= np.nanmax(field.lat)))
         if field.lon.size < 2 or field.lat.size < 2:
-            _refuse_outside(field.path, inside, span, wlon, wlat)
+            _refuse_outside(field.path, *_reach(grid, lon, lat, water))
             raise ScenarioError(
                 f"{field.path}: the grid has {field.lon.size} x {field.lat.size} points over "
                 "the lake; a field needs 2 or more of each around it"
@@ -1297,8 +1296,12 @@ def sample_cf_on_lake(
             sample_on_lake(grid, key, lon, lat, water, assumed=assumed) for key in field.names
         )
     else:
+        span = (
+            f"lon {np.nanmin(field.lon):g} to {np.nanmax(field.lon):g}, lat "
+            f"{np.nanmin(field.lat):g} to {np.nanmax(field.lat):g}"
+        )
         (u, v), inside = _curvilinear(field, lon, lat, water)
-        _refuse_outside(field.path, inside, span, wlon, wlat)
+        _refuse_outside(field.path, inside, span, lon[water], lat[water])
         u, found = _on_lake(field.path, field.names[0], u, water, inside, span, assumed)
         v, _ = _on_lake(field.path, field.names[1], v, water, inside, span, assumed)
     return (u[0], v[0], found) if field.time_s is None else (u, v, found)

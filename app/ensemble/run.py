@@ -32,7 +32,7 @@ from app.ensemble.perturb import Perturbation, draw_perturbations, wind_axis
 from app.errors import AppError, ScenarioError
 from app.outputs.points import WatchPoints
 from app.scenario import Scenario, TerrainSpec
-from app.setup import build_case, initial_phi, make_drift, make_growth
+from app.setup import build_case, initial_phi, make_growth
 
 __all__ = ["EnsembleResult", "build_base", "local_cluster", "run_ensemble", "run_members"]
 
@@ -129,7 +129,7 @@ def build_base(scenario: Scenario, *, terrain: bool = True) -> tuple[Case, Membe
         scenario = scenario.replace(terrain=TerrainSpec(show=False))
     case = build_case(scenario)
     sim, domain, projection = case.simulation, case.domain, case.projection
-    drift = make_drift(scenario, domain, projection, case.start)
+    drift = case.drift  # as build_case made it: the forcing is read once
     wind = _wind(scenario, drift)
     spec = scenario.ensemble
     perturbs_wind = spec.wind_speed_sd > 0 or spec.wind_direction_sd > 0 or spec.wind_factor

@@ -256,6 +256,25 @@ def _bloom_source(source: object, where: str) -> GeoImage | np.ndarray | Path:
     return check_path(source, what, f"{where}: source")
 
 
+def _read_bloom(source, projection: Projection, crs, world_file):
+    """Return a checked bloom map source as (image, None), or (None, rings) for an outline.
+
+    The rings are in the grid's projection; a file that is not there is refused.
+    """
+    if isinstance(source, GeoImage):
+        return source, None
+    if isinstance(source, np.ndarray):
+        return GeoImage(source, source="bloom map"), None
+    if Path(source).suffix.lower() in (".geojson", ".json", ".shp"):
+        return None, project_rings(read_outline(source, crs=crs), projection)
+    if not Path(source).is_file():
+        raise GISError(
+            f"{source}: bloom map not found; give a GeoJSON/Shapefile of the bloom or a "
+            "georeferenced image (PNG + world file)"
+        )
+    return read_image(source, crs=crs, world_file=world_file), None
+
+
 def read_bloom_map(
     source: str | PathLike[str] | GeoImage | np.ndarray,
     projection: Projection,
@@ -319,20 +338,10 @@ def read_bloom_map(
     source = _bloom_source(source, "read_bloom_map")
     if solid is not None and np.shape(solid) != shape:
         raise GISError(f"read_bloom_map: solid has shape {np.shape(solid)}, the grid is {shape}")
-    if isinstance(source, (GeoImage, np.ndarray)):
-        image = source if isinstance(source, GeoImage) else GeoImage(source, source="bloom map")
-    elif Path(source).suffix.lower() in (".geojson", ".json", ".shp"):
-        image = None
-        rings = project_rings(read_outline(source, crs=crs), projection)
+    image, rings = _read_bloom(source, projection, crs, world_file)
+    if rings is not None:
         bloom = water_fraction(rings, shape, spacing, origin, supersample) >= 0.5
-    elif not Path(source).is_file():
-        raise GISError(
-            f"{source}: bloom map not found; give a GeoJSON/Shapefile of the bloom or a "
-            "georeferenced image (PNG + world file)"
-        )
     else:
-        image = read_image(source, crs=crs, world_file=world_file)
-    if image is not None:
         pixels = bloom_pixels(image, threshold, colormap)
         if image.valid is not None:
             pixels &= image.valid
@@ -615,23 +624,13 @@ def read_bloom_phi(
     left, bottom = origin[0] - 0.5 * dx, origin[1] - 0.5 * dy
     box = (left, bottom, left + nx * dx, bottom + ny * dy)
     pad = min_patch + 2.0 * max(dx, dy)
-    if isinstance(source, (GeoImage, np.ndarray)):
-        image = source if isinstance(source, GeoImage) else GeoImage(source, source="bloom map")
-    elif Path(source).suffix.lower() in (".geojson", ".json", ".shp"):
-        image = None
-        rings = project_rings(read_outline(source, crs=crs), projection)
+    image, rings = _read_bloom(source, projection, crs, world_file)
+    if rings is not None:
         h = work_spacing or (0.25 * min_patch if min_patch > 0 else min(dx, dy) / 3)
         fshape, h, forigin = _work_grid(box, h, pad)
         bloom = water_fraction(rings, fshape, h, forigin, 1) >= 0.5
         nodata = None
         hx = hy = h
-    elif not Path(source).is_file():
-        raise GISError(
-            f"{source}: bloom map not found; give a GeoJSON/Shapefile of the bloom or a "
-            "georeferenced image (PNG + world file)"
-        )
-    else:
-        image = read_image(source, crs=crs, world_file=world_file)
     cloud = None
     if image is not None:
         if product is not None or valid_range is not None:

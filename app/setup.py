@@ -438,9 +438,9 @@ def make_growth(
     spec = scenario.growth
     if spec.raster is None:
         return spec.speed
+    scale = units.unit_factor(spec.unit or "m/s", "speed", name="growth.unit")
+    lon, lat = grid_lonlat(domain, projection)
     if spec.raster.suffix.lower() in gis.RASTER_SUFFIXES:
-        scale = units.unit_factor(spec.unit or "m/s", "speed", name="growth.unit")
-        lon, lat = grid_lonlat(domain, projection)
         value, found = forcing.sample_raster_on_lake(
             spec.raster,
             lon,
@@ -451,18 +451,14 @@ def make_growth(
             what="growth",
             assumed="growth 0",
         )
-        if notes is not None:
-            notes.extend(found)
-        return scale * value
-    field = forcing.read_lonlat_grid(spec.raster)
-    if "value" not in field.values or field.time_s is not None:
-        raise ScenarioError(f"{spec.raster}: a growth raster holds one array, 'value'")
-    scale = units.unit_factor(spec.unit or "m/s", "speed", name="growth.unit")
-    forcing.check_speeds(field, "value", scale, units.MAX_GROWTH_SPEED, "growth")
-    lon, lat = grid_lonlat(domain, projection)
-    value, found = forcing.sample_on_lake(
-        field, "value", lon, lat, ~domain.solid, assumed="growth 0"
-    )
+    else:
+        field = forcing.read_lonlat_grid(spec.raster)
+        if "value" not in field.values or field.time_s is not None:
+            raise ScenarioError(f"{spec.raster}: a growth raster holds one array, 'value'")
+        forcing.check_speeds(field, "value", scale, units.MAX_GROWTH_SPEED, "growth")
+        value, found = forcing.sample_on_lake(
+            field, "value", lon, lat, ~domain.solid, assumed="growth 0"
+        )
     if notes is not None:
         notes.extend(found)
     return scale * value

@@ -30,7 +30,6 @@ __all__ = [
     "gradient_error",
     "touches_land",
     "grow_band",
-    "max_speed2",
 ]
 #: Run the tile loops on several threads (numba ``prange``): on 2 cores the growth pass
 #: of the observed-map front at 1000 cells takes 7 ms instead of 34 (benchmarks/step.py).
@@ -587,18 +586,6 @@ def touches_land(phi, layer, tiles, solid_tiles):
                         or (j < ny - 1 and layer[j + 1, i] != 0)):
                     return True
     return False
-
-
-@njit(cache=True)
-def max_speed2(ux, uy):
-    """Largest ``ux**2 + uy**2`` of two arrays, in one pass without temporaries."""
-    best = 0.0
-    for j in range(ux.shape[0]):
-        for i in range(ux.shape[1]):
-            s = ux[j, i] * ux[j, i] + uy[j, i] * uy[j, i]
-            if s > best:
-                best = s
-    return best
 
 
 @njit(cache=True)

@@ -58,12 +58,12 @@ Drift = tuple[float, float] | tuple[np.ndarray, np.ndarray] | Callable[[float], 
 
 
 class _DriftField(NamedTuple):
-    """A checked drift: (ux, uy) as (1, 1) arrays when uniform, and its largest speed."""
+    """A checked drift: (ux, uy) as (1, 1) arrays when uniform, and whether it is nonzero."""
 
     ux: np.ndarray
     uy: np.ndarray
     uniform: bool
-    speed: float
+    moving: bool
 
 
 class Simulation:
@@ -248,7 +248,7 @@ class Simulation:
         self._vtk_phi.Modified()
 
     def _check_drift(self, value: object, name: str) -> _DriftField:
-        """Validate a drift value; return it with its largest speed (computed once)."""
+        """Validate a drift value; return it with whether it moves anything (computed once)."""
         shape = self.domain.shape
         if isinstance(value, np.ndarray) and value.ndim == 3 and value.shape[0] == 2:
             parts = (value[0], value[1])
@@ -270,12 +270,8 @@ class Simulation:
         if ux_uniform != uy_uniform:
             ux = np.broadcast_to(ux, shape).copy() if ux_uniform else ux
             uy = np.broadcast_to(uy, shape).copy() if uy_uniform else uy
-        uniform = ux_uniform and uy_uniform
-        if uniform:
-            speed = float(np.hypot(ux[0, 0], uy[0, 0]))
-        else:
-            speed = float(np.sqrt(_kernels.max_speed2(ux, uy)))
-        return _DriftField(ux, uy, uniform, speed)
+        moving = bool(ux.any() or uy.any())
+        return _DriftField(ux, uy, ux_uniform and uy_uniform, moving)
 
     def _drift_at(self, t: float) -> _DriftField:
         if self._drift_fn is None:
@@ -381,7 +377,7 @@ class Simulation:
             phi, work, layer = self.phi, self._work, self._layer
             _kernels.copy_tiles(phi, self._before, tiles)
             # Mats (patches touching land) that the drift moves: projected, and recorded.
-            mats = (self._congestion is not None and drift.speed > 0.0
+            mats = (self._congestion is not None and drift.moving
                     and _kernels.touches_land(phi, layer, tiles, self._near_solid))
             # The record measures growth from the middle of one step to the middle of the
             # next: both half passes in one measurement.
@@ -394,7 +390,7 @@ class Simulation:
             # in time where growth and drift do not commute: a drift or growth that varies
             # in space, a mat's projected drift). Uniform ones commute: growth is then one
             # pass, as it is without drift.
-            moving = drift.speed > 0.0
+            moving = drift.moving
             strang = moving and (mats or not (drift.uniform and self._g_uniform))
             self._grow(tiles, 0.5 * dt if strang else dt)
             ux, uy, uniform = drift.ux, drift.uy, drift.uniform

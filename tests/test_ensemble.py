@@ -32,6 +32,7 @@ from app.ensemble.member import MEMBER_THREADS, MemberBase, MemberResult, run_me
 from app.ensemble.perturb import Perturbation, draw_perturbations
 from app.ensemble.run import local_cluster
 from app.errors import AppError
+from app.run import run_case
 from app.scenario import DriftSpec, EnsembleSpec, load_scenario
 from app.setup import build_case
 
@@ -91,6 +92,11 @@ def deterministic(scenario) -> tuple[np.ndarray, list[np.ndarray]]:
     return np.asarray(sim.arrival), covered
 
 
+def ensemble_cli(path: Path, out: Path, *extra: str) -> int:
+    """Run ``bloomfront ensemble`` on ``path`` into ``out``, quietly."""
+    return main(["ensemble", str(path), "--out", str(out), "--quiet", *extra])
+
+
 def read_tif(path: Path) -> np.ndarray:
     with rasterio.open(path) as src:
         return np.flipud(src.read(1))  # rows back to the grid's order, south first
@@ -114,6 +120,15 @@ def test_zero_perturbations_are_the_deterministic_run(tmp_path):
     hours = read_tif(tmp_path / "out" / "arrival_p50.tif")
     expected = np.where(np.isfinite(arrival), arrival / 3600.0, np.nan)
     np.testing.assert_allclose(hours, expected, rtol=1e-5, atol=1e-6)
+    # the watch point and the areas as 'bloomfront run' gives them
+    run = run_case(build_case(scenario), tmp_path / "run", frames=False, quiet=True)
+    [(_, reached)] = run.reached
+    assert 0.0 < reached < scenario.duration  # the point is reached during the run
+    for member in result.results:
+        np.testing.assert_allclose(member.first, [reached], rtol=1e-9)
+        np.testing.assert_allclose(member.areas, run.areas, rtol=1e-9)
+    assert result.statistics.p_reached.tolist() == [1.0]
+    np.testing.assert_allclose(result.statistics.points_h[:, 0], reached / 3600.0, rtol=1e-9)
 
 
 def test_two_winds_give_one_half_where_one_covers(tmp_path):
@@ -288,19 +303,7 @@ def test_perturbations_come_from_the_seed_sequence():
 def test_command_writes_the_outputs(tmp_path, capsys):
     path = scenario_file(tmp_path, 'members = 3\nwind_direction_sd = 40\ngrowth_sd = "30 %"')
     out = tmp_path / "out"
-    rc = main(
-        [
-            "ensemble",
-            str(path),
-            "--workers",
-            "1",
-            "--out",
-            str(out),
-            "--quiet",
-            "--size",
-            "160x120",
-        ]
-    )
+    rc = ensemble_cli(path, out, "--workers", "1", "--size", "160x120")
     assert rc == 0
     printed = capsys.readouterr().out
     assert "ensemble of 3 of 3 members" in printed
@@ -340,19 +343,7 @@ def test_command_writes_the_outputs(tmp_path, capsys):
 def test_bad_input_is_one_line(tmp_path, capsys, ensemble, drift, args, status, words):
     path = scenario_file(tmp_path, ensemble, drift=drift)
     out = tmp_path / "out"
-    rc = main(
-        [
-            "ensemble",
-            str(path),
-            "--workers",
-            "1",
-            "--out",
-            str(out),
-            "--quiet",
-            "--no-frames",
-            *args,
-        ]
-    )
+    rc = ensemble_cli(path, out, "--workers", "1", "--no-frames", *args)
     assert rc == status
     assert_one_line_error(capsys, rc, *words)
     assert not out.exists()
@@ -361,18 +352,8 @@ def test_bad_input_is_one_line(tmp_path, capsys, ensemble, drift, args, status, 
 def test_unreachable_scheduler_is_one_line(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(ensemble_run, "CONNECT_TIMEOUT_S", 1)
     out = tmp_path / "out"
-    rc = main(
-        [
-            "ensemble",
-            str(scenario_file(tmp_path, "members = 2")),
-            "--out",
-            str(out),
-            "--quiet",
-            "--no-frames",
-            "--scheduler",
-            "tcp://127.0.0.1:9",
-        ]
-    )
+    path = scenario_file(tmp_path, "members = 2")
+    rc = ensemble_cli(path, out, "--no-frames", "--scheduler", "tcp://127.0.0.1:9")
     assert rc == 1
     assert_one_line_error(capsys, rc, "cannot reach the dask scheduler", "tcp://127.0.0.1:9")
     assert not out.exists()

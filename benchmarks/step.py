@@ -99,14 +99,19 @@ def held_patch(n: int, radius: float) -> tuple[solver.Domain, np.ndarray]:
     return domain, np.hypot(xx - x_wall, yy) - radius * H
 
 
-def median_of(fn, repeat: int) -> float:
-    """Return the median wall time of ``fn()`` over ``repeat`` calls."""
+def wall_times(fn, repeat: int) -> list[float]:
+    """Return the wall time of each of ``repeat`` calls of ``fn()``."""
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
-    return float(np.median(times))
+    return times
+
+
+def median_of(fn, repeat: int) -> float:
+    """Return the median wall time of ``fn()`` over ``repeat`` calls."""
+    return float(np.median(wall_times(fn, repeat)))
 
 
 def record_congestion(sim: solver.Simulation) -> list[tuple[float, object]]:
@@ -183,12 +188,7 @@ def parallel_flags() -> str:
 
 def best_of(fn, repeat: int) -> float:
     """Return the best wall time of ``fn()`` over ``repeat`` calls."""
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.min(times))
+    return min(wall_times(fn, repeat))
 
 
 def solver_step_time(n: int, steps: int, scheme: str = "cubic") -> tuple[float, int]:

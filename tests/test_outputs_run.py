@@ -243,6 +243,29 @@ lat = {CENTRE[1] + 0.01}
     assert a1 == pytest.approx(a0, abs=60.0) and c1 == pytest.approx(c0, abs=60.0)
 
 
+def test_shore_impact_does_not_depend_on_the_output_schedule(tmp_path):
+    # steps of at most 5 min whatever the schedule: what is left is the solver's own step
+    # error (without it, 2 output times step 2500 s and 40 step 830 s, and a segment the
+    # patch grazes is first reached 10 min apart), and the tracker adds none of its own
+    step = 300.0
+    scenario = load_scenario(scenario_file(tmp_path, ONSHORE + '[solver]\nmax_dt = "5 min"\n'))
+    found = []
+    for frames in (2, 40):
+        output = OutputSpec(frames=frames, shore_segment=scenario.output.shore_segment)
+        case = build_case(scenario.replace(output=output))
+        results = Results(case)
+        sim = case.simulation
+        for t in case.output_times[1:]:
+            sim.advance(float(t - sim.time), on_step=results.update)
+        found.append((results.shore.first_reached(), results.shore.hours_covered()))
+    (first0, hours0), (first1, hours1) = found
+    reached = np.isfinite(first0)
+    assert reached.any() and np.array_equal(reached, np.isfinite(first1))
+    np.testing.assert_allclose(first1[reached], first0[reached], atol=step)
+    np.testing.assert_allclose(hours1, hours0, atol=step / 3600.0)
+    assert hours0[reached].max() > 1.0  # covered for hours, not one output time
+
+
 def test_too_many_isochrones_are_refused_before_the_run(tmp_path, capsys):
     path = scenario_file(tmp_path, GROWING.replace('isochrone_every = "3 h"',
                                                     'isochrone_every = "1 s"'))

@@ -28,7 +28,13 @@ import app.ensemble.run as ensemble_run
 from app._params import from_table
 from app.cli import main
 from app.ensemble import build_base, run_ensemble
-from app.ensemble.member import MEMBER_THREADS, MemberBase, MemberResult, run_member
+from app.ensemble.member import (
+    MEMBER_THREADS,
+    MemberBase,
+    MemberResult,
+    member_threads,
+    run_member,
+)
 from app.ensemble.perturb import Perturbation, draw_perturbations
 from app.ensemble.run import local_cluster
 from app.errors import AppError
@@ -81,14 +87,19 @@ every = "1 h"
 
 
 def deterministic(scenario) -> tuple[np.ndarray, list[np.ndarray]]:
-    """Arrival (s) and covered water at each output time of the plain run's steps."""
+    """Arrival (s) and covered water at each output time of the plain run's steps.
+
+    On the members' solver thread count: a parallel sum's last bits depend on it, and the
+    masks are compared exactly.
+    """
     case = build_case(scenario)
     sim, water = case.simulation, ~case.domain.solid
     covered = []
-    for t in case.output_times:
-        if t > sim.time:
-            sim.advance(float(t - sim.time))
-        covered.append((sim.phi <= 0) & water)
+    with member_threads():
+        for t in case.output_times:
+            if t > sim.time:
+                sim.advance(float(t - sim.time))
+            covered.append((sim.phi <= 0) & water)
     return np.asarray(sim.arrival), covered
 
 
@@ -121,7 +132,8 @@ def test_zero_perturbations_are_the_deterministic_run(tmp_path):
     expected = np.where(np.isfinite(arrival), arrival / 3600.0, np.nan)
     np.testing.assert_allclose(hours, expected, rtol=1e-5, atol=1e-6)
     # the watch point and the areas as 'bloomfront run' gives them
-    run = run_case(build_case(scenario), tmp_path / "run", frames=False, quiet=True)
+    with member_threads():
+        run = run_case(build_case(scenario), tmp_path / "run", frames=False, quiet=True)
     [(_, reached)] = run.reached
     assert 0.0 < reached < scenario.duration  # the point is reached during the run
     for member in result.results:

@@ -27,14 +27,22 @@ from app import forcing
 from app.ensemble.perturb import Perturbation
 from app.outputs.cover import CoverTracker
 
-__all__ = ["MEMBER_THREADS", "MemberBase", "MemberResult", "Wind", "run_member", "warm_up"]
+__all__ = [
+    "MEMBER_THREADS",
+    "MemberBase",
+    "MemberResult",
+    "Wind",
+    "member_threads",
+    "run_member",
+    "warm_up",
+]
 
 #: Solver (numba) threads of one member, wherever it runs.
 MEMBER_THREADS = 1
 
 
 @contextlib.contextmanager
-def _member_threads() -> Iterator[None]:
+def member_threads() -> Iterator[None]:
     """Run the solver on :data:`MEMBER_THREADS` in this thread, then as before."""
     before = numba.get_num_threads()  # per thread in numba: a worker's task thread's own
     numba.set_num_threads(min(MEMBER_THREADS, numba.config.NUMBA_NUM_THREADS))
@@ -196,7 +204,7 @@ def run_member(base: MemberBase, perturbation: Perturbation) -> MemberResult:
     solver.SolverError
         When the solver refuses the member's values.
     """
-    with _member_threads():
+    with member_threads():
         return _run_member(base, perturbation)
 
 
@@ -234,5 +242,5 @@ def warm_up(settings: dict) -> None:
     domain = solver.Domain(solid, 10.0)
     phi0 = solver.seeds_to_phi(domain, [(55.0, 55.0, 20.0)])
     sim = solver.Simulation(domain, phi0, growth=0.01, drift=(0.01, 0.0), **settings)
-    with _member_threads():
+    with member_threads():
         sim.advance(60.0)

@@ -156,16 +156,14 @@ def median_steps(sim: solver.Simulation, warm: int, steps: int) -> tuple[float, 
 
 
 def stats_line(calls: list[tuple[float, object]]) -> str:
-    """The median of each CongestionStats field over the calls (amg_setups summed)."""
+    """The median of each CongestionStats field over the calls."""
     if not calls:
         return "no congestion call"
     rows = [dataclasses.asdict(stats) for _, stats in calls]
     parts = [f"{len(calls)} call{'s' if len(calls) != 1 else ''}"]
     for key in rows[0]:
         values = [row[key] for row in rows]
-        if key == "amg_setups":
-            parts.append(f"amg_setups {sum(values)} in all")
-        elif key.endswith("_s"):
+        if key.endswith("_s"):
             parts.append(f"{key} {np.median(values) * 1e3:.1f} ms")
         elif key == "max_p":
             parts.append(f"max_p {np.median(values):.3g} m^2/s")
@@ -299,7 +297,7 @@ def held_front(args: argparse.Namespace) -> None:
     uy = np.zeros(domain.shape)
     dx, dy = domain.spacing
     cold = None
-    if sim._congestion is not None:  # a fresh projection (AMG built) on the held phi
+    if sim._congestion is not None:  # a fresh projection (no first guess) on the held phi
         fresh = type(sim._congestion)()
         t0 = time.perf_counter()
         _, _, stats = fresh.project(sim.phi, domain.solid, ux, uy, dx, dy)

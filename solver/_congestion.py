@@ -18,16 +18,11 @@ to the right-hand side), so no drift goes through the shore; zero flux at the gr
 no value is negative (at most ``max_rounds`` solves). A freed point exerts no push on the
 land (its land faces carry no pressure gradient), so a mat drifted offshore keeps ``U``.
 
-The linear system is the SPD matrix of ``-Laplace`` on the unknown points, assembled with
-NumPy in a five-slot row layout (canonical CSR, no COO sort); it is solved by
-``scipy.sparse.linalg.spsolve`` below ``direct_below`` unknowns and otherwise by CG
-preconditioned with a pyamg Ruge-Stuben hierarchy (``rtol = 1e-6``). The
-hierarchy is cached in :class:`Congestion`: a later call whose unknown set differs only a
-little (the mat moved a fraction of a cell, the active set freed some points) reuses it as
-the preconditioner, mapped point by point through the grid and rescaled by the change of
-the diagonal (points it does not know get a Jacobi step), with the previous pressure as
-the first guess; it is rebuilt when the sets differ by more than ``rebuild_fraction`` or
-CG needed many more iterations than when it was built.
+The linear system is the SPD operator of ``-Laplace`` on the unknown points, assembled
+on the box's grid as a five-point stencil and solved by CG preconditioned with an
+aggregation multigrid V-cycle built for it (:mod:`solver._multigrid`, ``rtol = 1e-4``),
+from the last call's pressure as the first guess: a mat moves a fraction of a cell a
+step, so its pressure changes little and a few iterations suffice.
 
 All the work is on the bounding box of the covered water points (plus ``extend + 1``
 cells); the only whole-grid passes are the ``phi <= 0`` test and the output copies.
@@ -39,18 +34,14 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import pyamg
-import scipy.sparse as sp
 from scipy import ndimage
-from scipy.sparse.linalg import spsolve
 
 from ._errors import SolverError
+from ._multigrid import Hierarchy
+from ._pressure import LAND, MAT, WATER, assemble, gradient
 
 __all__ = ["Congestion", "CongestionStats", "covered_window", "mat_mask", "touching_land"]
 
-_THETA_MIN = 1e-2
-# Neighbour kinds, per link from a mat point.
-_OUT, _MAT, _WATER, _LAND = 0, 1, 2, 3
 
 
 @dataclass(frozen=True)
@@ -66,17 +57,13 @@ class CongestionStats:
     rounds : int
         Linear solves of the active set (0 when there was nothing to solve).
     iterations : int
-        CG iterations over all rounds (0 for direct or trivial solves).
+        CG iterations over all rounds (0 for trivial solves).
     max_p : float
         Largest pressure, m**2/s (0 when no point pushes on land).
-    amg_setups : int
-        pyamg hierarchies built in this call (0 when the cached one was reused).
     setup_s : float
-        Seconds to find the mat and assemble the systems, AMG setup excluded.
-    amg_s : float
-        Seconds building AMG hierarchies.
+        Seconds to find the mat and assemble the systems.
     solve_s : float
-        Seconds in the linear solves (CG or direct).
+        Seconds in the linear solves (multigrid hierarchies and CG).
     """
 
     mat_points: int = 0
@@ -84,9 +71,7 @@ class CongestionStats:
     rounds: int = 0
     iterations: int = 0
     max_p: float = 0.0
-    amg_setups: int = 0
     setup_s: float = 0.0
-    amg_s: float = 0.0
     solve_s: float = 0.0
 
 
@@ -217,40 +202,24 @@ class Congestion:
     Parameters
     ----------
     rtol : float
-        Relative residual of the iterative solves.
-    direct_below : int
-        Systems with fewer unknowns are solved directly (``spsolve``).
+        Relative residual at which CG stops.
     max_rounds : int
         Most solves of the active set per call.
-    rebuild_fraction : float
-        The cached AMG hierarchy is rebuilt when the unknown set differs from the one it
-        was built on by more than this fraction of its points.
+    max_iterations : int
+        Most CG iterations of one solve (a solve that needs more is an error).
 
     Notes
     -----
-    Keep one instance per simulation and call :meth:`project` each step: the AMG
-    hierarchy and the last pressure carry over. :attr:`pressure` is the last pressure.
+    Keep one instance per simulation and call :meth:`project` each step: the last
+    pressure is the next call's first guess. :attr:`pressure` is the last pressure.
     """
 
-    def __init__(
-        self,
-        rtol: float = 1e-6,
-        direct_below: int = 2000,
-        max_rounds: int = 10,
-        rebuild_fraction: float = 0.05,
-    ) -> None:
+    def __init__(self, rtol: float = 1e-3, max_rounds: int = 10,
+                 max_iterations: int = 200) -> None:
         self.rtol = float(rtol)
-        self.direct_below = int(direct_below)
         self.max_rounds = int(max_rounds)
-        self.rebuild_fraction = float(rebuild_fraction)
+        self.max_iterations = int(max_iterations)
         self._key: tuple | None = None
-        self._ml_cols: np.ndarray | None = None  # global flat indices of the hierarchy
-        self._ml_prec = None
-        self._ml_diag: np.ndarray | None = None
-        self._ml_iters = 0
-        self._stale = False
-        self._last_cols: np.ndarray | None = None  # the last solution's points...
-        self._last_p: np.ndarray | None = None  # ...and values
         self._pressure: tuple[tuple[int, int], tuple[slice, slice], np.ndarray] | None = None
 
     @property
@@ -317,305 +286,112 @@ class Congestion:
             self._pressure = (phi.shape, (slice(0, 0), slice(0, 0)), np.zeros((0, 0)))
             return ux_new, uy_new, CongestionStats()
         window = box.window()
-        W = box.width
-        phib = np.pad(phi[window], 1, constant_values=1.0).ravel()
-        uxb = np.pad(ux[window], 1).ravel()
-        uyb = np.pad(uy[window], 1).ravel()
-        midx = np.flatnonzero(box.mat)
-        m = midx.size
-        mloc = np.full(box.shape[0] * W, -1, dtype=np.int64)
-        mloc[midx] = np.arange(m)
-        water = box.water.ravel()
-        sol = box.sol.ravel()
-        phia = phib[midx]
-        if not np.isfinite(phia).all():
+        phib = np.pad(phi[window], 1, constant_values=1.0)
+        uxb = np.pad(ux[window], 1)
+        uyb = np.pad(uy[window], 1)
+        mat, water = box.mat, box.water
+        kind = np.zeros(box.shape, dtype=np.int8)
+        kind[box.sol] = LAND
+        kind[water] = WATER
+        kind[mat] = MAT
+        if not np.isfinite(phib[_near(mat) & (mat | water)]).all():
             raise SolverError("phi must be finite on and next to the patches")
-
-        # Per direction: slot in the row, flat offset, sign, spacing, drift component.
-        dirs = ((0, -W, -1.0, dy, uyb), (1, -1, -1.0, dx, uxb),
-                (3, 1, 1.0, dx, uxb), (4, W, 1.0, dy, uyb))
-        links = []
-        front = np.zeros(m, dtype=bool)
-        for slot, off, sign, h, comp in dirs:
-            nb = midx + off
-            kind = np.zeros(m, dtype=np.int8)
-            kind[mloc[nb] >= 0] = _MAT
-            is_w = water[nb]
-            kind[is_w] = _WATER
-            kind[sol[nb]] = _LAND
-            inv_theta = np.zeros(m)
-            pb = phib[nb[is_w]]
-            if not np.isfinite(pb).all():
-                raise SolverError("phi must be finite on and next to the patches")
-            pa = phia[is_w]
-            inv_theta[is_w] = 1.0 / np.maximum(pa / (pa - pb), _THETA_MIN)
-            neumann = np.where(kind == _LAND, sign * comp[midx] / h, 0.0)
-            front |= is_w
-            links.append((slot, sign, h, kind, mloc[nb], inv_theta, neumann, comp[midx]))
-
         # Mats with no free-front link: singular, u = 0 there.
-        lab = box.labels.ravel()[midx]
         has_front = np.zeros(box.count + 1, dtype=bool)
-        has_front[lab[front]] = True
-        singular = ~has_front[lab]
-        # Global flat index of each mat point (for the cache's point-by-point mapping).
-        ny, nx = phi.shape
-        jj, ii = np.divmod(midx, W)
-        gcols = (jj - 1 + box.j0) * nx + (ii - 1 + box.i0)
-        key = (phi.shape, dx, dy)
-        if key != self._key:
-            self._key = key
-            self._ml_cols = self._ml_prec = self._last_cols = self._last_p = None
-            self._stale = False
+        has_front[box.labels[mat & _near(water)]] = True
+        singular = mat & ~has_front[box.labels]
+        if (phi.shape, dx, dy) != self._key:
+            self._key = (phi.shape, dx, dy)
+            self._pressure = None
+        p = self._first_guess(window, box.shape)
 
-        act = ~singular
-        pm = np.zeros(m)
-        rounds = iters = setups = 0
+        act = mat & ~singular
+        diag, wx, wy, rhs = (np.empty(box.shape) for _ in range(4))
+        rounds = iters = 0
         t_setup = time.perf_counter() - t_start
-        t_amg = t_solve = 0.0
+        t_solve = 0.0
         while act.any() and rounds < self.max_rounds:
             t0 = time.perf_counter()
-            A, rhs = _assemble(act, links)
+            assemble(kind, act, phib, uxb, uyb, dx, dy, diag, wx, wy, rhs)
             t_setup += time.perf_counter() - t0
             rounds += 1
-            sel = np.flatnonzero(act)
+            p[~act] = 0.0
             if not rhs.any():
-                p = np.zeros(sel.size)
-            elif sel.size < self.direct_below:
-                t0 = time.perf_counter()
-                p = spsolve(A.tocsc(), rhs)
-                t_solve += time.perf_counter() - t0
-            else:
-                p, n_it, built, dt_amg, dt_solve = self._solve_amg(A, rhs, gcols[sel])
-                iters += n_it
-                setups += built
-                t_amg += dt_amg
-                t_solve += dt_solve
-            pm[:] = 0.0
-            pm[sel] = p
-            negative = p < 0.0
+                p[...] = 0.0
+                break
+            t0 = time.perf_counter()
+            p, count = Hierarchy(diag, wx, wy, act).solve(rhs, p, self.rtol, self.max_iterations)
+            t_solve += time.perf_counter() - t0
+            if count < 0:
+                raise SolverError(
+                    f"the congestion pressure did not converge in {self.max_iterations} "
+                    "CG iterations; report this case"
+                )
+            iters += count
+            negative = act & (p < 0.0)
             if not negative.any():
                 break
-            act[sel[negative]] = False
-            pm[sel[negative]] = 0.0
-
-        # grad p on the mat: mean of the two face gradients per axis.
-        gx = np.zeros(m)
-        gy = np.zeros(m)
-        for slot, sign, h, kind, nbm, inv_theta, _neumann, comp in links:
-            face = np.zeros(m)
-            k = kind == _MAT
-            face[k] = sign * (pm[nbm[k]] - pm[k]) / h
-            k = kind == _WATER
-            face[k] = -sign * pm[k] * inv_theta[k] / h
-            k = (kind == _LAND) & act
-            face[k] = comp[k]
-            if slot in (1, 3):
-                gx += 0.5 * face
-            else:
-                gy += 0.5 * face
-        gx[singular] = uxb[midx[singular]]
-        gy[singular] = uyb[midx[singular]]
-        pm[~act] = 0.0
+            act &= ~negative
+        p[~act] = 0.0
+        gx, gy = np.empty(box.shape), np.empty(box.shape)
+        gradient(kind, act, singular, p, phib, uxb, uyb, dx, dy, gx, gy)
 
         # Extension into uncovered water, on the mat's own bounding box.
+        jj, ii = np.nonzero(mat)
+        W = box.width
         jm0, jm1 = max(jj.min() - extend, 1), min(jj.max() + extend + 1, box.shape[0] - 1)
         im0, im1 = max(ii.min() - extend, 1), min(ii.max() + extend + 1, W - 1)
         sub = (slice(jm0 - 1, jm1 + 1), slice(im0 - 1, im1 + 1))
-        shape2 = box.shape
-        gx2 = np.zeros(shape2)
-        gy2 = np.zeros(shape2)
-        known = np.zeros(shape2, dtype=bool)
-        gx2.ravel()[midx] = gx
-        gy2.ravel()[midx] = gy
-        known.ravel()[midx] = True
-        _extend(gx2[sub], gy2[sub], known[sub], box.water[sub], extend)
+        known = mat.copy()
+        _extend(gx[sub], gy[sub], known[sub], water[sub], extend)
 
         inner = (slice(1, -1), slice(1, -1))
         kn = known[inner]
         view = ux_new[window]
-        view[kn] -= gx2[inner][kn]
+        view[kn] -= gx[inner][kn]
         view = uy_new[window]
-        view[kn] -= gy2[inner][kn]
-        p2 = np.zeros(shape2)
-        p2.ravel()[midx] = pm
-        self._pressure = (phi.shape, window, p2[inner])
+        view[kn] -= gy[inner][kn]
+        self._pressure = (phi.shape, window, p[inner].copy())
         stats = CongestionStats(
-            mat_points=m,
+            mat_points=int(np.count_nonzero(mat)),
             unknowns=int(act.sum()),
             rounds=rounds,
             iterations=iters,
-            max_p=float(pm.max(initial=0.0)),
-            amg_setups=setups,
+            max_p=float(p.max(initial=0.0)),
             setup_s=t_setup,
-            amg_s=t_amg,
             solve_s=t_solve,
         )
         return ux_new, uy_new, stats
 
-    def _solve_amg(
-        self, A: sp.csr_matrix, rhs: np.ndarray, cols: np.ndarray
-    ) -> tuple[np.ndarray, int, int, float, float]:
-        """Solve ``A p = rhs`` by AMG-preconditioned CG, reusing the cached hierarchy."""
-        n = cols.size
-        diag = A.diagonal()
-        built = 0
-        t_amg = 0.0
-        prec = None
-        if self._ml_cols is not None and not self._stale:
-            old = self._ml_cols
-            pos = np.minimum(np.searchsorted(old, cols), old.size - 1)
-            found = old[pos] == cols
-            n_found = int(found.sum())
-            mismatch = (n - n_found) + (old.size - n_found)
-            if mismatch <= self.rebuild_fraction * max(n, old.size):
-                prec = _mapped(self._ml_prec, old.size, found, pos[found],
-                               self._ml_diag, diag)
-        if prec is None:
-            t0 = time.perf_counter()
-            prec = self._build(A, cols, diag)
-            t_amg = time.perf_counter() - t0
-            built = 1
-        x0 = np.zeros(n)
-        if self._last_cols is not None and self._last_cols.size:
-            last = self._last_cols
-            lpos = np.minimum(np.searchsorted(last, cols), last.size - 1)
-            hit = last[lpos] == cols
-            x0[hit] = self._last_p[lpos[hit]]
-        t0 = time.perf_counter()
-        p, count = _pcg(A, rhs, x0, prec, self.rtol, 200)
-        if count < 0:  # the cached hierarchy did not fit this system: build one, go on
-            t1 = time.perf_counter()
-            prec = self._build(A, cols, diag)
-            retry = time.perf_counter() - t1
-            t_amg += retry
-            built += 1
-            p, more = _pcg(A, rhs, p, prec, self.rtol, 500)
-            count = -count + abs(more)
-            t0 += retry
-        t_solve = time.perf_counter() - t0
-        if built:
-            self._ml_iters = count
-        elif count > max(2 * self._ml_iters, self._ml_iters + 6):
-            self._stale = True
-        self._last_cols = cols.copy()
-        self._last_p = p.copy()
-        return p, count, built, t_amg, t_solve
-
-    def _build(self, A: sp.csr_matrix, cols: np.ndarray, diag: np.ndarray):
-        """Build and cache a Ruge-Stuben hierarchy for ``A``; return its V-cycle."""
-        ml = pyamg.ruge_stuben_solver(
-            A,
-            max_coarse=500,
-            coarse_solver="splu",  # the default pinv is a dense SVD of the coarse level
-            presmoother=("gauss_seidel", {"sweep": "forward"}),
-            postsmoother=("gauss_seidel", {"sweep": "backward"}),
-        )
-        self._ml_prec = _vcycle(ml)
-        self._ml_cols = cols.copy()
-        self._ml_diag = diag.copy()
-        self._stale = False
-        return self._ml_prec
+    def _first_guess(self, window: tuple[slice, slice], shape: tuple[int, int]) -> np.ndarray:
+        """Return the last pressure on this call's box (0 where it had none)."""
+        guess = np.zeros(shape)
+        if self._pressure is None:
+            return guess
+        _, (ys, xs), values = self._pressure
+        j0, j1 = max(ys.start, window[0].start), min(ys.stop, window[0].stop)
+        i0, i1 = max(xs.start, window[1].start), min(xs.stop, window[1].stop)
+        if j0 < j1 and i0 < i1:
+            guess[1 + j0 - window[0].start: 1 + j1 - window[0].start,
+                  1 + i0 - window[1].start: 1 + i1 - window[1].start] = values[
+                j0 - ys.start: j1 - ys.start, i0 - xs.start: i1 - xs.start]
+        return guess
 
 
-def _vcycle(ml: pyamg.multilevel.MultilevelSolver):
-    """Return one V-cycle of ``ml`` from a zero guess, as a function (symmetric, SPD)."""
-    levels = ml.levels
+def _shift(a: np.ndarray, dj: int, di: int) -> np.ndarray:
+    """Return the value at each point's neighbour (j + dj, i + di).
 
-    def apply(r: np.ndarray) -> np.ndarray:
-        rs = [r]
-        xs = []
-        for level in levels[:-1]:
-            x = np.zeros_like(rs[-1])
-            level.presmoother(level.A, x, rs[-1])
-            xs.append(x)
-            rs.append(level.R @ (rs[-1] - level.A @ x))
-        xc = ml.coarse_solver(levels[-1].A, rs[-1])
-        for k in range(len(levels) - 2, -1, -1):
-            x = xs[k]
-            x += levels[k].P @ xc
-            levels[k].postsmoother(levels[k].A, x, rs[k])
-            xc = x
-        return xc
-
-    return apply
-
-
-def _pcg(A: sp.csr_matrix, b: np.ndarray, x: np.ndarray, prec, rtol: float, maxiter: int):
-    """Preconditioned CG from ``x``; return (x, iterations), iterations < 0 if not converged."""
-    r = b - A @ x
-    tol = rtol * np.linalg.norm(b)
-    if np.linalg.norm(r) <= tol:
-        return x, 0
-    z = prec(r)
-    d = z.copy()
-    rz = r @ z
-    for k in range(1, maxiter + 1):
-        Ad = A @ d
-        alpha = rz / (d @ Ad)
-        x += alpha * d
-        r -= alpha * Ad
-        if np.linalg.norm(r) <= tol:
-            return x, k
-        z = prec(r)
-        rz, rz_old = r @ z, rz
-        d *= rz / rz_old
-        d += z
-    return x, -maxiter
-
-
-def _assemble(act: np.ndarray, links: list) -> tuple[sp.csr_matrix, np.ndarray]:
-    """Assemble the matrix of -Laplace on the active mat points and its right-hand side."""
-    sel = np.flatnonzero(act)
-    n = sel.size
-    num = np.cumsum(act) - 1
-    data = np.zeros((n, 5))
-    cols = np.zeros((n, 5), dtype=np.int32)
-    valid = np.zeros((n, 5), dtype=bool)
-    diag = np.zeros(n)
-    rhs = np.zeros(n)
-    for slot, _sign, h, kind, nbm, inv_theta, neumann, _comp in links:
-        k = kind[sel]
-        inv_h2 = 1.0 / (h * h)
-        is_mat = k == _MAT
-        nbs = nbm[sel]
-        linked = np.zeros(n, dtype=bool)
-        linked[is_mat] = act[nbs[is_mat]]
-        valid[:, slot] = linked
-        cols[linked, slot] = num[nbs[linked]]
-        data[linked, slot] = -inv_h2
-        diag += np.where(is_mat, inv_h2, 0.0)
-        diag += inv_theta[sel] * inv_h2
-        rhs += neumann[sel]
-    data[:, 2] = diag
-    cols[:, 2] = np.arange(n)
-    valid[:, 2] = True
-    indptr = np.zeros(n + 1, dtype=np.int32)
-    np.cumsum(valid.sum(axis=1), out=indptr[1:])
-    A = sp.csr_matrix((data[valid], cols[valid], indptr), shape=(n, n))
-    A.has_sorted_indices = True
-    return A, rhs
-
-
-def _mapped(prec, n_old: int, found: np.ndarray, pos: np.ndarray, diag_old: np.ndarray,
-            diag: np.ndarray):
-    """Move a cached preconditioner onto a new unknown set.
-
-    It is ``S B S`` on the points the cached hierarchy ``B`` knows, with ``S`` the diagonal
-    scaling ``sqrt(d_old / d_new)`` (the front's ghost-fluid coefficients move with the
-    front), and Jacobi on the other points: symmetric positive definite, so CG may use it.
+    The ring wraps: it is never a mat point, so no mat point reads a wrapped value.
     """
-    scale = np.sqrt(diag_old[pos] / diag[found])
-    inv_d = 1.0 / diag
+    return np.roll(a, (-dj, -di), axis=(0, 1))
 
-    def apply(r: np.ndarray) -> np.ndarray:
-        r_old = np.zeros(n_old)
-        r_old[pos] = r[found] * scale
-        z = r * inv_d
-        z[found] = prec(r_old)[pos] * scale
-        return z
 
-    return apply
+def _near(mask: np.ndarray) -> np.ndarray:
+    """``mask`` and its 4-neighbours."""
+    out = mask.copy()
+    for dj, di in ((0, 1), (0, -1), (1, 0), (-1, 0)):
+        out |= _shift(mask, -dj, -di)
+    return out
 
 
 def _extend(

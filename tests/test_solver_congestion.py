@@ -50,12 +50,13 @@ def test_onshore_drift_against_a_straight_wall_is_stopped_at_the_shore():
     # p is discretely harmonic on the interior (-Laplace p = div U = 0) ...
     inner = _interior(mat, 1)
     lap = (p[1:-1, 2:] + p[1:-1, :-2] + p[2:, 1:-1] + p[:-2, 1:-1] - 4 * p[1:-1, 1:-1]) / H**2
-    assert np.abs(lap[inner[1:-1, 1:-1]]).max() < 1e-7 * stats.max_p / H**2
+    # (to CG's tolerance: the residual is 1e-3 of the right-hand side's norm)
+    assert np.abs(lap[inner[1:-1, 1:-1]]).max() < 1e-4 * stats.max_p / H**2
     # ... and the central divergence of u is small there.
     div = (u[1:-1, 2:] - u[1:-1, :-2] + v[2:, 1:-1] - v[:-2, 1:-1]) / (2 * H)
     assert np.abs(div[_interior(mat, 2)[1:-1, 1:-1]]).max() < 0.05 * U0 / H
-    # Tangential drift unchanged on the symmetry row (p is even about it).
-    np.testing.assert_allclose(v[30, 41:70], 0.3 * U0, rtol=0, atol=1e-12)
+    # Tangential drift unchanged on the symmetry row (p is even about it, to CG's tolerance).
+    np.testing.assert_allclose(v[30, 41:70], 0.3 * U0, rtol=0, atol=1e-3 * U0)
     # Untouched far away.
     np.testing.assert_array_equal(u[:, :30], ux[:, :30])
 
@@ -157,8 +158,7 @@ def test_bad_arguments_are_refused_by_name(arg, value, match):
         Congestion().project(**args)
 
 
-@pytest.mark.parametrize("direct_below", [2000, 0])
-def test_strip_against_a_wall_has_the_analytic_linear_pressure(direct_below):
+def test_strip_against_a_wall_has_the_analytic_linear_pressure():
     # A channel (walls top and bottom), land at x < 0 (the wall face is x = 0), the front
     # at x = L between grid points, drift U = (-U0, 0) onshore.
     # dp/dn_out = U . n_out with n_out = -x: dp/dx = -U0; p(L) = 0: p = U0 (L - x) >= 0.
@@ -170,7 +170,7 @@ def test_strip_against_a_wall_has_the_analytic_linear_pressure(direct_below):
     length = 37.3 * dx + 0.37
     phi = np.broadcast_to(x - length, (ny, nx)).copy()
     ux, uy = _uniform(phi.shape, -U0, 0.0)
-    c = Congestion(direct_below=direct_below)
+    c = Congestion(rtol=1e-8)
     u, v, stats = c.project(phi, solid, ux, uy, dx, dy)
     mat = (phi <= 0) & ~solid
     exact = np.broadcast_to(U0 * (length - x), (ny, nx))
@@ -184,19 +184,20 @@ def test_strip_against_a_wall_has_the_analytic_linear_pressure(direct_below):
     np.testing.assert_array_equal(u[1:-1, front + 3:], -U0)
 
 
-def test_the_cached_hierarchy_gives_the_fresh_answer_after_a_small_move():
+def test_the_last_pressure_as_first_guess_gives_the_fresh_answer_after_a_small_move():
     ny = nx = 120
     jj, ii = np.mgrid[0:ny, 0:nx].astype(float)
     solid = ii >= 90
     ux, uy = _uniform((ny, nx), U0, 0.2 * U0)
-    c = Congestion(direct_below=0)
+    c = Congestion(rtol=1e-8)
     for k, shift in enumerate((0.0, 0.3, 0.6)):
         phi = (np.hypot(ii - 89.5 + shift, jj - 60.0) - 35.0) * H
         u, v, stats = c.project(phi, solid, ux, uy, H, H)
-        assert stats.amg_setups == (1 if k == 0 else 0)
+        fresh = Congestion(rtol=1e-8)
+        u0, v0, cold = fresh.project(phi, solid, ux, uy, H, H)
         assert stats.iterations > 0
-        fresh = Congestion()  # direct solve
-        u0, v0, _ = fresh.project(phi, solid, ux, uy, H, H)
+        if k:
+            assert stats.iterations < cold.iterations
         np.testing.assert_allclose(u, u0, rtol=0, atol=1e-6 * U0)
         np.testing.assert_allclose(v, v0, rtol=0, atol=1e-6 * U0)
         np.testing.assert_allclose(c.pressure, fresh.pressure, rtol=0, atol=1e-6 * stats.max_p)

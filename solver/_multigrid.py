@@ -1,0 +1,396 @@
+"""Multigrid-preconditioned CG for a five-point SPD operator on a masked grid.
+
+The operator is stored on the grid itself: ``A x`` at an active point a is
+
+    diag[a] x[a] - sum over its 4-neighbours b of w(a, b) x[b],
+
+with ``wx[j, i]`` the weight of the link from (j, i) to (j, i + 1) and ``wy[j, i]`` that
+to (j + 1, i). A link to an inactive point has weight 0 (the point is a Dirichlet 0 or
+nothing), and the arrays carry a ring of inactive points so no stencil leaves them. The
+congestion projection (:mod:`solver._congestion`) assembles its pressure equation this
+way on the box around a mat.
+
+The preconditioner is a V-cycle of *aggregation* multigrid on 2 x 2 blocks of points
+(Braess 1995; Notay 2010): the prolongation is piecewise constant, so the Galerkin coarse
+operator ``P^T A P`` is again a five-point operator on a grid of half the size, with
+exact coefficients on any mask (sums of the fine links between two blocks; a block's
+diagonal is its points' diagonals less twice its inner links). That is what lets a
+hierarchy be built in a fraction of a millisecond for every new mat, where an algebraic
+setup (pyamg's Ruge-Stuben took 55 ms on a 70,000-point mat, and its Python V-cycle 5 ms)
+costs more than the whole step. The smoother is red-black Gauss-Seidel, red then black
+before the coarse correction and black then red after it, so the cycle is symmetric and
+CG may use it; the coarse correction is scaled by :data:`OVERCORRECT`, the usual remedy
+for the energy a piecewise-constant prolongation misses (Braess 1995). The coarsest level
+(at most :data:`COARSEST` points) is solved exactly by its Cholesky factor.
+
+The V-cycle is one compiled call; CG's loop is Python over compiled kernels (its dot
+products included: BLAS's own threads, spinning after each ``np.vdot``, fought numba's for
+the two cores and made a CG iteration 30 times longer).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from ._kernels import PARALLEL
+
+__all__ = ["Hierarchy"]
+
+#: Points of the coarsest level, solved directly.
+COARSEST = 64
+#: Scale of the coarse-grid correction (piecewise-constant prolongation under-corrects
+#: smooth errors; 1 would be the plain correction).
+OVERCORRECT = 1.8
+#: Levels with fewer grid points run their loops on one thread (a parallel region costs
+#: more than the work there).
+SERIAL_BELOW = 16384
+
+
+@njit(cache=True)
+def _sweep_row(o, nx, j, x, b, diag, wx, wy, act, colour):
+    row = o + j * nx
+    for i in range(1 + (j + 1 + colour) % 2, nx - 1, 2):
+        p = row + i
+        if act[p]:
+            x[p] = (
+                b[p]
+                + wx[p] * x[p + 1]
+                + wx[p - 1] * x[p - 1]
+                + wy[p] * x[p + nx]
+                + wy[p - nx] * x[p - nx]
+            ) / diag[p]
+
+
+@njit(cache=True)
+def _residual_row(o, nx, j, x, b, diag, wx, wy, act, r):
+    row = o + j * nx
+    for i in range(1, nx - 1):
+        p = row + i
+        if act[p]:
+            r[p] = b[p] - (
+                diag[p] * x[p]
+                - wx[p] * x[p + 1]
+                - wx[p - 1] * x[p - 1]
+                - wy[p] * x[p + nx]
+                - wy[p - nx] * x[p - nx]
+            )
+        else:
+            r[p] = 0.0
+
+
+@njit(cache=True)
+def _apply_row(o, nx, j, x, diag, wx, wy, act, out):
+    row = o + j * nx
+    for i in range(1, nx - 1):
+        p = row + i
+        if act[p]:
+            out[p] = (
+                diag[p] * x[p]
+                - wx[p] * x[p + 1]
+                - wx[p - 1] * x[p - 1]
+                - wy[p] * x[p + nx]
+                - wy[p - nx] * x[p - nx]
+            )
+
+
+@njit(cache=True)
+def _restrict_row(o, nx, oc, cnx, jc, r, bc):
+    """Coarse row jc: the sums of fine rows 2jc-1, 2jc over columns 2ic-1, 2ic."""
+    f = o + (2 * jc - 1) * nx
+    for ic in range(1, cnx - 1):
+        p = f + 2 * ic - 1
+        bc[oc + jc * cnx + ic] = r[p] + r[p + 1] + r[p + nx] + r[p + nx + 1]
+
+
+@njit(cache=True)
+def _prolong_row(o, nx, oc, cnx, j, xc, act, scale, x):
+    row = o + j * nx
+    crow = oc + ((j + 1) // 2) * cnx
+    for i in range(1, nx - 1):
+        if act[row + i]:
+            x[row + i] += scale * xc[crow + (i + 1) // 2]
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _sweep_par(o, ny, nx, x, b, diag, wx, wy, act, colour):
+    for j in prange(1, ny - 1):
+        _sweep_row(o, nx, j, x, b, diag, wx, wy, act, colour)
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _residual_par(o, ny, nx, x, b, diag, wx, wy, act, r):
+    for j in prange(1, ny - 1):
+        _residual_row(o, nx, j, x, b, diag, wx, wy, act, r)
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _apply_par(ny, nx, x, diag, wx, wy, act, out):
+    for j in prange(1, ny - 1):
+        _apply_row(0, nx, j, x, diag, wx, wy, act, out)
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _restrict_par(o, nx, oc, cny, cnx, r, bc):
+    for jc in prange(1, cny - 1):
+        _restrict_row(o, nx, oc, cnx, jc, r, bc)
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _prolong_par(o, ny, nx, oc, cnx, xc, act, scale, x):
+    for j in prange(1, ny - 1):
+        _prolong_row(o, nx, oc, cnx, j, xc, act, scale, x)
+
+
+@njit(cache=True)
+def _smooth(meta, k, x, b, diag, wx, wy, act, first):
+    """Red-black Gauss-Seidel on level k, starting with colour ``first``."""
+    o, ny, nx = meta[k, 0], meta[k, 1], meta[k, 2]
+    for colour in (first, 1 - first):
+        if ny * nx >= SERIAL_BELOW:
+            _sweep_par(o, ny, nx, x, b, diag, wx, wy, act, colour)
+        else:
+            for j in range(1, ny - 1):
+                _sweep_row(o, nx, j, x, b, diag, wx, wy, act, colour)
+
+
+@njit(cache=True)
+def _vcycle(meta, diag, wx, wy, act, x, b, r, chol, points, scale):
+    """One V-cycle from a zero guess: level 0's ``x`` from its ``b``."""
+    levels = meta.shape[0]
+    for k in range(levels - 1):
+        o, ny, nx = meta[k, 0], meta[k, 1], meta[k, 2]
+        oc, cny, cnx = meta[k + 1, 0], meta[k + 1, 1], meta[k + 1, 2]
+        x[o : o + ny * nx] = 0.0
+        _smooth(meta, k, x, b, diag, wx, wy, act, 0)
+        if ny * nx >= SERIAL_BELOW:
+            _residual_par(o, ny, nx, x, b, diag, wx, wy, act, r)
+            _restrict_par(o, nx, oc, cny, cnx, r, b)
+        else:
+            for j in range(1, ny - 1):
+                _residual_row(o, nx, j, x, b, diag, wx, wy, act, r)
+            for jc in range(1, cny - 1):
+                _restrict_row(o, nx, oc, cnx, jc, r, b)
+    # The coarsest level, exactly: L L^T x = b.
+    o, ny, nx = meta[levels - 1, 0], meta[levels - 1, 1], meta[levels - 1, 2]
+    x[o : o + ny * nx] = 0.0
+    n = points.size
+    y = np.empty(n)
+    for a in range(n):
+        s = b[o + points[a]]
+        for c in range(a):
+            s -= chol[a, c] * y[c]
+        y[a] = s / chol[a, a]
+    for a in range(n - 1, -1, -1):
+        s = y[a]
+        for c in range(a + 1, n):
+            s -= chol[c, a] * x[o + points[c]]
+        x[o + points[a]] = s / chol[a, a]
+    for k in range(levels - 2, -1, -1):
+        o, ny, nx = meta[k, 0], meta[k, 1], meta[k, 2]
+        oc, cnx = meta[k + 1, 0], meta[k + 1, 2]
+        if ny * nx >= SERIAL_BELOW:
+            _prolong_par(o, ny, nx, oc, cnx, x, act, scale, x)
+        else:
+            for j in range(1, ny - 1):
+                _prolong_row(o, nx, oc, cnx, j, x, act, scale, x)
+        _smooth(meta, k, x, b, diag, wx, wy, act, 1)
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _dot(a, b, n):
+    total = 0.0
+    for p in prange(n):
+        total += a[p] * b[p]
+    return total
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _update(x, r, d, ad, alpha, n):
+    for p in prange(n):
+        x[p] += alpha * d[p]
+        r[p] -= alpha * ad[p]
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _direction(d, z, beta, n):
+    for p in prange(n):
+        d[p] = z[p] + beta * d[p]
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _coarsen(o, nx, oc, cny, cnx, diag, wx, wy, act):
+    """Write level (oc, cny, cnx), the Galerkin operator of level o's 2 x 2 aggregates.
+
+    Coarse point (J, I) is fine rows 2J-1, 2J and columns 2I-1, 2I (fine indices reach
+    the ring at most, whose weights are 0). Returns its number of active points.
+    """
+    count = 0
+    for jc in prange(1, cny - 1):
+        f = o + (2 * jc - 1) * nx
+        for ic in range(1, cnx - 1):
+            p = f + 2 * ic - 1
+            q = oc + jc * cnx + ic
+            d = diag[p] + diag[p + 1] + diag[p + nx] + diag[p + nx + 1]
+            d -= 2.0 * (wx[p] + wx[p + nx] + wy[p] + wy[p + 1])
+            diag[q] = d
+            wx[q] = wx[p + 1] + wx[p + nx + 1]
+            wy[q] = wy[p + nx] + wy[p + nx + 1]
+            on = act[p] or act[p + 1] or act[p + nx] or act[p + nx + 1]
+            act[q] = on
+            if on:
+                count += 1
+    return count
+
+
+@njit(cache=True)
+def _cholesky(o, nx, diag, wx, wy, points):
+    """Return the lower Cholesky factor of the operator on ``points`` (a small level)."""
+    n = points.size
+    where = np.full(diag.size, -1)
+    for a in range(n):
+        where[o + points[a]] = a
+    m = np.zeros((n, n))
+    for a in range(n):
+        p = o + points[a]
+        m[a, a] = diag[p]
+        for q, w in ((p + 1, wx[p]), (p + nx, wy[p])):
+            c = where[q]
+            if c >= 0 and w != 0.0:
+                m[a, c] -= w
+                m[c, a] -= w
+    for c in range(n):
+        s = m[c, c]
+        for k in range(c):
+            s -= m[c, k] * m[c, k]
+        m[c, c] = np.sqrt(s)
+        for a in range(c + 1, n):
+            s = m[a, c]
+            for k in range(c):
+                s -= m[a, k] * m[c, k]
+            m[a, c] = s / m[c, c]
+    return m
+
+
+class Hierarchy:
+    """The aggregation V-cycle of one operator, and CG preconditioned with it.
+
+    Parameters
+    ----------
+    diag, wx, wy : numpy.ndarray
+        The operator on the grid (ny, nx): the diagonal and the weights of the links to
+        (j, i + 1) and (j + 1, i). Weights of links to inactive points and every value on
+        the outer ring must be 0.
+    act : numpy.ndarray
+        Bool (ny, nx): the unknowns. ``diag`` must be positive on them, and each connected
+        group of them must have a Dirichlet link (``diag`` above its links' sum) somewhere,
+        so that ``A`` is positive definite.
+    """
+
+    def __init__(self, diag: np.ndarray, wx: np.ndarray, wy: np.ndarray, act: np.ndarray) -> None:
+        shapes = [diag.shape]
+        while shapes[-1][0] > 3 or shapes[-1][1] > 3:
+            ny, nx = shapes[-1]
+            shapes.append(((ny - 1) // 2 + 2, (nx - 1) // 2 + 2))
+        sizes = [ny * nx for ny, nx in shapes]
+        offsets = np.concatenate([[0], np.cumsum(sizes)])
+        total = int(offsets[-1])
+        self._diag, self._wx, self._wy = np.zeros(total), np.zeros(total), np.zeros(total)
+        self._act = np.zeros(total, dtype=np.bool_)
+        n0 = sizes[0]
+        self._diag[:n0], self._wx[:n0], self._wy[:n0] = diag.ravel(), wx.ravel(), wy.ravel()
+        self._act[:n0] = act.ravel()
+        count = int(np.count_nonzero(act))
+        levels = 1
+        while count > COARSEST and levels < len(shapes):
+            (_, nx), (cny, cnx) = shapes[levels - 1], shapes[levels]
+            count = _coarsen(
+                offsets[levels - 1],
+                nx,
+                offsets[levels],
+                cny,
+                cnx,
+                self._diag,
+                self._wx,
+                self._wy,
+                self._act,
+            )
+            levels += 1
+        self.shape = diag.shape
+        self.levels = levels
+        self._meta = np.array([(offsets[k], *shapes[k]) for k in range(levels)], dtype=np.int64)
+        o, (_, nx) = offsets[levels - 1], shapes[levels - 1]
+        self._points = np.flatnonzero(self._act[o : o + sizes[levels - 1]])
+        self._chol = _cholesky(o, nx, self._diag, self._wx, self._wy, self._points)
+        self._x = np.zeros(total)
+        self._b = np.zeros(total)
+        self._r = np.zeros(total)
+
+    def solve(
+        self, rhs: np.ndarray, guess: np.ndarray, rtol: float, maxiter: int
+    ) -> tuple[np.ndarray, int]:
+        """Solve ``A p = rhs`` by preconditioned CG from ``guess``.
+
+        Parameters
+        ----------
+        rhs, guess : numpy.ndarray
+            Right-hand side and first guess on the grid (0 off the active points).
+        rtol : float
+            Stop when ``||rhs - A p|| <= rtol ||rhs||``.
+        maxiter : int
+            Most iterations.
+
+        Returns
+        -------
+        p : numpy.ndarray
+            The solution on the grid (a new array).
+        iterations : int
+            CG iterations taken; negative (``-maxiter``) when it did not converge.
+        """
+        ny, nx = self.shape
+        n = ny * nx
+        op = (self._diag, self._wx, self._wy, self._act)
+        sol = np.array(guess, dtype=float).ravel()
+        rhs = np.ascontiguousarray(rhs, dtype=float).ravel()
+        res = np.zeros(n)
+        ad = np.zeros(n)
+        _residual_par(0, ny, nx, sol, rhs, *op, res)
+        tol2 = rtol * rtol * _dot(rhs, rhs, n)
+        if _dot(res, res, n) <= tol2:
+            return sol.reshape(self.shape), 0
+        z = self._cycle(res)
+        d = z.copy()
+        rz = _dot(res, z, n)
+        for k in range(1, maxiter + 1):
+            _apply_par(ny, nx, d, *op, ad)
+            alpha = rz / _dot(d, ad, n)
+            _update(sol, res, d, ad, alpha, n)
+            if _dot(res, res, n) <= tol2:
+                return sol.reshape(self.shape), k
+            z = self._cycle(res)
+            rz, rz_old = _dot(res, z, n), rz
+            _direction(d, z, rz / rz_old, n)
+        return sol.reshape(self.shape), -maxiter
+
+    def _cycle(self, r: np.ndarray) -> np.ndarray:
+        """Return one V-cycle from a zero guess applied to ``r`` (flat), a view."""
+        n = r.size
+        self._b[:n] = r
+        _vcycle(
+            self._meta,
+            self._diag,
+            self._wx,
+            self._wy,
+            self._act,
+            self._x,
+            self._b,
+            self._r,
+            self._chol,
+            self._points,
+            OVERCORRECT,
+        )
+        return self._x[:n]
+
+    def precondition(self, r: np.ndarray) -> np.ndarray:
+        """Return one V-cycle from a zero guess applied to ``r`` (a new array)."""
+        return self._cycle(np.ravel(r)).reshape(self.shape).copy()

@@ -1,0 +1,100 @@
+"""The mat's pressure equation on its box: the five-point stencil and the gradient.
+
+Points of the box are classed by ``kind``: :data:`MAT` (a covered point of a patch that
+touches land), :data:`WATER` (uncovered water), :data:`LAND`, or 0 (the box's ring and
+covered points of free patches, which no mat point neighbours). See
+:mod:`solver._congestion` for the model; the operator's layout is
+:mod:`solver._multigrid`'s.
+"""
+
+from __future__ import annotations
+
+from numba import njit, prange
+
+from ._kernels import PARALLEL
+
+__all__ = ["LAND", "MAT", "THETA_MIN", "WATER", "assemble", "gradient"]
+
+MAT, WATER, LAND = 1, 2, 3
+#: Smallest fraction of a link at which the free front is placed (ghost fluid).
+THETA_MIN = 1e-2
+
+
+@njit(cache=True)
+def _links(dx, dy):
+    # (dj, di, spacing, sign along the axis, axis: 0 for x)
+    return ((0, 1, dx, 1.0, 0), (0, -1, dx, -1.0, 0), (1, 0, dy, 1.0, 1), (-1, 0, dy, -1.0, 1))
+
+
+@njit(cache=True, parallel=PARALLEL)
+def assemble(kind, act, phi, ux, uy, dx, dy, diag, wx, wy, rhs):
+    """Write -Laplace on the active mat points and its right-hand side.
+
+    A link to a mat neighbour has weight ``1 / h**2`` (to a freed one, ``act`` False,
+    it is a Dirichlet 0 a cell away); to uncovered water, the ghost-fluid Dirichlet 0 at
+    ``theta = phi_a / (phi_a - phi_b)`` of the link adds ``1 / (theta h**2)`` to the
+    diagonal; a land face adds its Neumann flux ``U . n_out / h`` to the right-hand side.
+    Every output is written on every point (0 off the active ones).
+    """
+    ny, nx = kind.shape
+    for j in prange(ny):
+        for i in range(nx):
+            diag[j, i] = 0.0
+            wx[j, i] = 0.0
+            wy[j, i] = 0.0
+            rhs[j, i] = 0.0
+            if not act[j, i]:
+                continue
+            for dj, di, h, sign, axis in _links(dx, dy):
+                b = kind[j + dj, i + di]
+                inv_h2 = 1.0 / (h * h)
+                if b == MAT:
+                    diag[j, i] += inv_h2
+                    if act[j + dj, i + di] and dj + di > 0:
+                        if axis == 0:
+                            wx[j, i] = inv_h2
+                        else:
+                            wy[j, i] = inv_h2
+                elif b == WATER:
+                    pa = phi[j, i]
+                    theta = max(pa / (pa - phi[j + dj, i + di]), THETA_MIN)
+                    diag[j, i] += inv_h2 / theta
+                elif b == LAND:
+                    u = ux[j, i] if axis == 0 else uy[j, i]
+                    rhs[j, i] += sign * u / h
+
+
+@njit(cache=True, parallel=PARALLEL)
+def gradient(kind, act, singular, p, phi, ux, uy, dx, dy, gx, gy):
+    """Write ``grad p`` on the mat points: per axis the mean of the two face gradients.
+
+    ``(p_b - p_a) / h`` to a mat point, ``(0 - p_a) / (theta h)`` across the free front,
+    ``U`` on a land face of a point with ``p > 0`` (the Neumann ghost), 0 on a land face
+    of a freed point; a singular mat (no free front) gets ``U`` itself. 0 off the mat.
+    """
+    ny, nx = kind.shape
+    for j in prange(ny):
+        for i in range(nx):
+            gx[j, i] = 0.0
+            gy[j, i] = 0.0
+            if kind[j, i] != MAT:
+                continue
+            if singular[j, i]:
+                gx[j, i] = ux[j, i]
+                gy[j, i] = uy[j, i]
+                continue
+            for dj, di, h, sign, axis in _links(dx, dy):
+                b = kind[j + dj, i + di]
+                face = 0.0
+                if b == MAT:
+                    face = sign * (p[j + dj, i + di] - p[j, i]) / h
+                elif b == WATER:
+                    pa = phi[j, i]
+                    theta = max(pa / (pa - phi[j + dj, i + di]), THETA_MIN)
+                    face = -sign * p[j, i] / (theta * h)
+                elif b == LAND and act[j, i]:
+                    face = ux[j, i] if axis == 0 else uy[j, i]
+                if axis == 0:
+                    gx[j, i] += 0.5 * face
+                else:
+                    gy[j, i] += 0.5 * face

@@ -35,7 +35,12 @@ class Case:
         Increasing times in seconds at which results are recorded; the first is 0 and the
         last is the duration.
     start : datetime
-        Simulated clock at time 0 (shown in the viewer).
+        Simulated clock at time 0 (shown in the viewer), in the lake's time zone where
+        one is known (:func:`app.setup.local_start`).
+    dated : bool
+        Whether ``start`` is the scenario's (or its wind station's); False when the
+        scenario gave none and ``start`` is :data:`app.scenario.DEFAULT_START`: frames then
+        show the elapsed time only.
     terrain : pyvista.DataSet or None
         Land surface around the lake, in the grid's metres (z up, water level at z = 0).
     render : app.scenario.RenderSpec
@@ -63,6 +68,17 @@ class Case:
     drift : tuple or callable
         The drift the simulation was built with (``(ux, uy)`` in m/s, or ``drift(t)``);
         the bloom's texture moves with it.
+    basemap : tuple or None
+        For a lake from a picture: the picture on the grid, ``(rgb, extent)``, RGB uint8
+        (h, w, 3) with row 0 south and (x0, x1, y0, y1) its outer edges in the grid's metres
+        (:func:`app.setup.picture_on_grid`), draped under the bloom; None otherwise.
+    growth : float or numpy.ndarray
+        The growth the simulation was built with (m/s; an array (ny, nx) for a raster),
+        which ``render.growth_underlay`` draws.
+    observed_density : numpy.ndarray or None
+        The observed bloom density (ny, nx) in [0, 1] of a start from an index map, NaN
+        where the map saw no bloom (:func:`app.render.density.observed_density`); the
+        bloom's opacity follows it. None otherwise.
     """
 
     name: str
@@ -82,6 +98,10 @@ class Case:
     wind: Callable[[float], tuple[float, float]] | None = None
     shore: shapely.MultiPolygon | None = None
     drift: object = (0.0, 0.0)
+    dated: bool = True
+    basemap: tuple[np.ndarray, tuple[float, float, float, float]] | None = None
+    growth: float | np.ndarray = 0.0
+    observed_density: np.ndarray | None = None
 
     @property
     def domain(self) -> solver.Domain:

@@ -24,7 +24,14 @@ import gis
 import solver
 from app import __version__, units
 from app.errors import AppError, ScenarioError
-from app.scenario import LakeSpec, Scenario, default_scenario, load_scenario, parse_size
+from app.scenario import (
+    GridSpec,
+    LakeSpec,
+    Scenario,
+    default_scenario,
+    load_scenario,
+    parse_size,
+)
 
 __all__ = ["build_parser", "main", "scenario_from_args"]
 
@@ -226,9 +233,11 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
             changes["lake"] = LakeSpec(
                 file=args.lake, lake_at=args.lake_at, image=args.image, crs=args.crs
             )
-        if args.scenario is None:  # the default's seeds are in Taihu: seed the new lake
+        if args.scenario is None:  # the default's seeds, grid and start are Taihu's
             changes["seeds"] = ()
             changes["name"] = ""
+            changes["grid"] = GridSpec()  # cells chosen from the lake's size (AUTO_CELLS)
+            changes["start"] = None  # no date: the elapsed time, and UTC in the files
     if args.crs is not None and args.image is None:
         raise _UsageError("--crs goes with --image (the CRS of its world file)")
     if args.points is not None:

@@ -93,7 +93,9 @@ class _Movie:
         else:
             if self._writer is None:
                 self._writer = iio.imopen(self.tmp, "w", plugin="pillow", extension=".gif")
-            # quantized now, one byte a pixel, so a long GIF does not hold RGB frames
+            # quantized now, one byte a pixel, so a long GIF does not hold RGB frames: one
+            # adaptive palette a frame (Pillow's median cut), which kept the bloom's texture
+            # best (Floyd-Steinberg dithering or max-coverage palettes kept it less well)
             self._writer.write(frame, bits=8, duration=1000.0 / self.fps, loop=0)
         self.frames += 1
 

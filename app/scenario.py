@@ -12,7 +12,7 @@ import dataclasses
 import re
 import tomllib
 from dataclasses import dataclass
-from datetime import date, datetime, time, timedelta, timezone
+from datetime import UTC, date, datetime, time
 from pathlib import Path
 from typing import Any, ClassVar, Literal
 
@@ -23,6 +23,7 @@ from app.errors import ScenarioError
 from app.units import MAX_DRIFT_SPEED, MAX_GROWTH_SPEED, MAX_WIND_SPEED, format_duration, parse
 
 __all__ = [
+    "AUTO_CELLS",
     "DEFAULT_START",
     "DEFAULT_TOML",
     "MAX_ISOCHRONES",
@@ -46,8 +47,15 @@ __all__ = [
     "parse_size",
 ]
 
-#: Simulated clock at time 0 when a scenario gives no ``start`` (and no station series).
-DEFAULT_START = datetime(2021, 5, 30, 8, 0, tzinfo=timezone(timedelta(hours=8)))
+#: Simulated clock at time 0 when a scenario gives no ``start`` (and no station series):
+#: a fixed instant in UTC (the one the default scenario starts at), for the files' time
+#: columns; frames then show the elapsed time only.
+DEFAULT_START = datetime(2021, 5, 30, 0, 0, tzinfo=UTC)
+
+#: Cells along the lake's longer side when ``grid.cells`` is not given (or is "auto"): a
+#: cell of at most 1/600 of the lake, which draws its shore crisply in a 1280x960 frame;
+#: 600 x 600 nodes take a few MB and a solver step of tens of milliseconds on two cores.
+AUTO_CELLS = 600
 
 #: Most output times a run may record: each is a frame and a .vti file of the whole grid.
 MAX_OUTPUT_TIMES = 5000
@@ -175,7 +183,8 @@ class GridSpec(_Section):
     Parameters
     ----------
     cells : int
-        Cells along the longer side of the lake's bounding box (used unless ``spacing``).
+        Cells along the longer side of the lake's bounding box (used unless ``spacing``);
+        ``"auto"`` (the default) is :data:`AUTO_CELLS`.
     spacing : float, optional
         Cell size in metres ("200 m").
     margin : int
@@ -183,9 +192,24 @@ class GridSpec(_Section):
     """
 
     SECTION: ClassVar[str] = "grid"
-    cells: int = param(300, kind="int", lo=16, hi=4000)
+    cells: int = param(AUTO_CELLS, lo=16, hi=4000)
     spacing: float | None = param(unit="length", lo=1.0, hi=1e5)
     margin: int = param(2, kind="int", lo=0, hi=1000)
+
+    def __post_init__(self) -> None:
+        cells = self.cells  # "auto", or a whole number, before its range is checked
+        if isinstance(cells, str):
+            text = cells.strip().lower()
+            cells = AUTO_CELLS if text == "auto" else int(text) if text.isdigit() else cells
+        elif isinstance(cells, float) and cells.is_integer():
+            cells = int(cells)
+        if isinstance(cells, bool) or not isinstance(cells, int):
+            raise ScenarioError(
+                f"grid.cells = {self.cells!r} is not a whole number; give one from 16 to 4000, "
+                'or "auto"'
+            )
+        object.__setattr__(self, "cells", cells)
+        super().__post_init__()
 
 
 @dataclass(frozen=True)
@@ -626,8 +650,19 @@ class RenderSpec(_Section):
     credit : str, optional
         A credit line of the user's added to the data's (a satellite picture's, say).
     anti_aliasing : bool
-        Smooth edges in frames (SSAA, the anti-aliasing OSMesa renders: about 0.3 s more a
-        1280x960 frame); false draws them faster, with jagged shores and lines.
+        Smooth edges in frames (FXAA's edge blend on the rendered picture, about 0.007 s a
+        1280x960 frame); false leaves shores, lines and furniture jagged.
+    feather : float, optional
+        Width in metres ("150 m", 0 to 100 km) over which the bloom's opacity ramps up from
+        0 at its front; "0 m" draws a hard edge. By default two grid cells
+        (:data:`app._texture.FEATHER_CELLS`).
+    drift_arrows : bool
+        Draw the drift (currents plus the wind's share, as the solver gets it, at the
+        frame's time) as arrows over the water, with a key giving the length of a round
+        speed (:mod:`app.render.arrows`).
+    growth_underlay : bool
+        Draw the growth raster (``[growth] raster``) under the bloom, with a colour bar
+        in m/h.
     """
 
     SECTION: ClassVar[str] = "render"
@@ -641,6 +676,9 @@ class RenderSpec(_Section):
     front: bool = param(True, kind="bool")
     credit: str | None = param(kind="str")
     anti_aliasing: bool = param(True, kind="bool")
+    feather: float | None = param(unit="length", lo=0.0, hi=1e5)
+    drift_arrows: bool = param(False, kind="bool")
+    growth_underlay: bool = param(False, kind="bool")
 
     def _validate(self) -> None:
         object.__setattr__(self, "size", parse_size(self.size))
@@ -832,6 +870,11 @@ class Scenario:
             self.output.check_count(self.duration)
         except ScenarioError as error:
             raise ScenarioError(f"{self.source}: {error}") from None
+        if self.render.growth_underlay and self.growth.raster is None:
+            raise ScenarioError(
+                f"{self.source}: render.growth_underlay = true draws the growth raster, and "
+                "[growth] gives one speed; give growth.raster or drop growth_underlay"
+            )
         late = [t for t in self.output.times or () if t > self.duration]
         if late:
             raise ScenarioError(

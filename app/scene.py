@@ -19,6 +19,8 @@ import shapely
 from scipy import ndimage
 
 from app._texture import BloomImage
+from app.render.antialias import smooth_edges
+from app.render.arrows import ARROW_RGB, DriftArrows
 from app.render.furniture import Furniture, elapsed
 
 if TYPE_CHECKING:
@@ -46,9 +48,7 @@ SHORE_RGB = (0.16, 0.22, 0.27)
 TEXT_RGB = (0.08, 0.08, 0.10)
 POINT_RGB = (0.85, 0.10, 0.10)  # watch points: red, apart from bloom, water and land
 ARRIVAL_TITLE = "arrival (h)"
-#: Lines and points are drawn this many times wider than they look: SSAA (the
-#: anti-aliasing that OSMesa renders) draws at twice the resolution and scales them down.
-SSAA_WIDTH = 2.0
+GROWTH_TITLE = "growth (m/h)"
 # Height colour stops (metres above the water -> colour): sand, ochre, brown, rock, snow.
 _LAND_STOPS = (
     (0.0, (0.72, 0.67, 0.49)),
@@ -131,6 +131,17 @@ def hillshade(surface: pv.PolyData, azimuth: float = 315.0, altitude: float = 45
     return np.clip(normals @ light, 0.0, 1.0)
 
 
+def _zone(when) -> str:
+    """`` CST (UTC+08:00)``: a clock's zone and offset, or "" for a time without a zone."""
+    if when.tzinfo is None:
+        return ""
+    offset = "UTC" + (when.isoformat()[-6:] if when.utcoffset() else "")
+    name = when.tzname() or ""
+    if name[:1] in ("", "+", "-") or name.startswith("UTC"):  # no name but the offset
+        return f" {offset}"
+    return f" {name} ({offset})"
+
+
 def caption(case: Case, time: float, area_m2: float) -> str:
     """Write the caption: case name, simulated date and time with the elapsed time, area.
 
@@ -148,9 +159,10 @@ def caption(case: Case, time: float, area_m2: float) -> str:
     str
         Three lines of text.
     """
-    when = case.start + timedelta(seconds=float(time))
-    clock = f"{when:%Y-%m-%d %H:%M}" + (f" {when:%Z}" if when.tzinfo is not None else "")
-    clock += f"   {elapsed(time)}"
+    clock = elapsed(time)  # a case with no start of its own: the elapsed time only
+    if case.dated:
+        when = case.start + timedelta(seconds=float(time))
+        clock = f"{when:%Y-%m-%d %H:%M}{_zone(when)}   {clock}"
     percent = 100.0 * area_m2 / case.lake_area_m2 if case.lake_area_m2 > 0 else 0.0
     return (
         f"{case.name}\n{clock}\nbloom {area_m2 / 1e6:,.2f} km\u00b2 ({percent:.1f} % of the lake)"
@@ -438,8 +450,9 @@ class Scene:
         Fraction of the window's width on the right that the cameras keep the lake out of
         (the viewer's side panel of chart and slider).
     anti_aliasing : bool, optional
-        Render with SSAA when ``render.anti_aliasing`` is on too (frames); the viewer turns
-        it off, as SSAA draws VTK's charts at half their place and size.
+        Smooth the edges of each :meth:`screenshot` when ``render.anti_aliasing`` is on too
+        (frames: :func:`app.render.antialias.smooth_edges`); the viewer turns it off, as
+        its window shows the render itself.
 
     Attributes
     ----------
@@ -462,6 +475,8 @@ class Scene:
     furniture : app.render.furniture.Furniture or None
         Scale bar, north arrow, legend, credit line and wind arrow (None with
         ``render.furniture = false``).
+    arrows : app.render.arrows.DriftArrows or None
+        The drift's arrows and their key (``render.drift_arrows``; None without).
     """
 
     def __init__(
@@ -499,17 +514,15 @@ class Scene:
         )
         self.bounds = (ox, ox + (nx - 1) * dx, oy, oy + (ny - 1) * dy)
         extent = max(self.bounds[1] - self.bounds[0], self.bounds[3] - self.bounds[2], 1e-9)
-        self._lift = 5e-5 * extent  # keeps the overlays off the water in depth
+        self._lift = 2e-4 * extent  # keeps the overlays off the water in depth
 
         self.plotter = pv.Plotter(
             off_screen=off_screen, window_size=list(options.size), theme=_theme()
         )
         self.plotter.enable_lightkit()
-        # SSAA: FXAA renders a blank picture with OSMesa, and MSAA nothing at all
-        anti_aliasing = anti_aliasing and options.anti_aliasing
-        self._width = SSAA_WIDTH if anti_aliasing else 1.0
-        if anti_aliasing:
-            self.plotter.enable_anti_aliasing("ssaa")
+        # on the read-back picture: OSMesa renders no MSAA, VTK's FXAA leaves the 2D
+        # furniture jagged, and SSAA draws five times the pixels (app.render.antialias)
+        self._anti_aliasing = anti_aliasing and options.anti_aliasing
         self.plotter.set_background(BACKGROUND_RGB, top=SKY_RGB)
 
         # Display copy of phi on the grid's geometry (the viewer shows cached states).
@@ -549,7 +562,7 @@ class Scene:
             self.plotter.add_mesh(
                 self.shore,
                 color=SHORE_RGB,
-                line_width=self._width * max(1.0, options.size[1] / 640.0),
+                line_width=max(1.0, options.size[1] / 640.0),
                 lighting=False,
                 name="shore",
             )
@@ -558,7 +571,7 @@ class Scene:
         front = self.plotter.add_mesh(
             self.front,
             color=options.front_color,
-            line_width=self._width * float(np.clip(options.size[1] / 480.0, 1.0, 3.0)),
+            line_width=float(np.clip(options.size[1] / 480.0, 1.0, 3.0)),
             lighting=False,
             name="front",
         )
@@ -581,6 +594,13 @@ class Scene:
             )
             self._points_xyz[:, 0], self._points_xyz[:, 1] = x, y
             self._points_xyz[:, 2] = 3.0 * self._lift
+        self.arrows = None
+        if options.drift_arrows:
+            self.arrows = DriftArrows(
+                self.plotter, case, 1.7 * self._lift, bottom=bottom, panel=self._panel
+            )
+        if options.growth_underlay and np.ndim(case.growth) == 2:
+            self._show_growth(np.asarray(case.growth, dtype=float))
         self.furniture = None
         if options.furniture:
             self.furniture = Furniture(
@@ -597,9 +617,12 @@ class Scene:
         entries = [("bloom", options.bloom_color, "rectangle")]
         if options.front:
             entries.append(("front", options.front_color, "-"))
-        entries += [("water", WATER_RGB, "rectangle"), ("land", land, "rectangle")]
+        if case.basemap is None or case.terrain is not None:  # a picture shows its own
+            entries += [("water", WATER_RGB, "rectangle"), ("land", land, "rectangle")]
         if case.points:
             entries.append(("watch point", POINT_RGB, "circle"))
+        if options.drift_arrows:
+            entries.append(("drift", ARROW_RGB, "arrow"))
         return entries
 
     def _add_land(self, case: Case, exaggeration: float) -> None:
@@ -637,6 +660,9 @@ class Scene:
             return
         if self._shore is not None:
             return  # the land is the plain under the whole scene
+        if case.basemap is not None:
+            self._add_basemap(*case.basemap)
+            return  # the picture shows the land
         if not self._solid.any():
             return
         ny, nx = self._solid.shape
@@ -646,6 +672,22 @@ class Scene:
         land.points[:, 2] = 0.5 * self._lift
         self.plotter.add_mesh(land, color=LAND_RGB, name="land")
 
+    def _add_basemap(self, rgb: np.ndarray, extent: tuple[float, float, float, float]) -> None:
+        """Drape the lake's picture (rows south to north) over ``extent``, under the bloom.
+
+        Unlit, so that the frame shows the picture's own colours; above the water's plane,
+        which it hides, as the paper composites the pollutant over the real scene.
+        """
+        height, width = rgb.shape[:2]
+        image = pv.ImageData(dimensions=(width, height, 1))
+        image.point_data["rgb"] = np.ascontiguousarray(rgb, dtype=np.uint8).reshape(-1, 3)
+        texture = pv.Texture(image)
+        texture.interpolate = True
+        texture.repeat = False
+        ground = _quad(extent, 0.5 * self._lift)
+        ground.active_texture_coordinates = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+        self.plotter.add_mesh(ground, texture=texture, lighting=False, name="basemap")
+
     def _beach(self, points: np.ndarray) -> np.ndarray:
         """Whether each point (n, 3) is within a cell and a half of a water node."""
         dx, dy, _ = self._grid.spacing
@@ -654,6 +696,13 @@ class Scene:
         inland = ndimage.distance_transform_edt(self._solid)  # cells to the nearest water
         return ndimage.map_coordinates(inland, at, order=1, mode="nearest") <= 1.5
 
+    def _density(self) -> np.ndarray | None:
+        """Return the observed density to draw (beyond the grid's water: its nearest's)."""
+        density = self.case.observed_density
+        if density is None or self._nearest_water is None:
+            return density
+        return np.asarray(density)[tuple(self._nearest_water)]
+
     def _add_bloom(self, options, water: pv.PolyData) -> None:
         self.bloom = BloomImage(
             # an outline clips the bloom itself; without one, the grid's land does
@@ -661,6 +710,8 @@ class Scene:
             (self._grid.spacing[0], self._grid.spacing[1]),
             options.bloom_color,
             options.bloom_opacity,
+            feather=options.feather,
+            density=self._density(),
         )
         height, width = self.bloom.shape
         image = pv.ImageData(dimensions=(width, height, 1))
@@ -735,6 +786,8 @@ class Scene:
         self._draw_points(time)
         if self.furniture is not None:
             self.furniture.update(time)
+        if self.arrows is not None:
+            self.arrows.update(time)
         if self.arrival_shown:
             self._draw_arrival(time)
         self.time = time
@@ -805,7 +858,7 @@ class Scene:
         self.plotter.add_mesh(
             lines,
             color=colour,
-            line_width=self._width * 0.75,
+            line_width=0.75,
             lighting=False,
             name="past fronts",
             reset_camera=False,
@@ -836,6 +889,27 @@ class Scene:
             fmt="%.0f" if top >= 5 else "%.1f",
         )
 
+    def _show_growth(self, growth: np.ndarray) -> None:
+        """Draw the growth raster (m/s at the nodes) under the bloom, in m/h."""
+        per_hour = growth * 3600.0
+        water = per_hour[~self._solid]
+        low, high = (float(water.min()), float(water.max())) if water.size else (0.0, 1.0)
+        if low < 0 < high:  # growth and die-off: white at 0
+            top = max(-low, high)
+            low, high, cmap = -top, top, "RdBu_r"
+        else:
+            cmap = "YlOrRd"
+        if high - low < 1e-9:
+            low, high = low - 0.5, high + 0.5
+        self.show_layer(
+            GROWTH_TITLE,
+            per_hour,
+            clim=(low, high),
+            cmap=cmap,
+            fmt="%.0f" if high - low >= 20 else "%.1f",
+            under=True,
+        )
+
     def show_layer(
         self,
         title: str,
@@ -846,6 +920,7 @@ class Scene:
         levels: tuple[float, ...] = (),
         fmt: str = "%.1f",
         clear: np.ndarray | None = None,
+        under: bool = False,
     ) -> None:
         """Show a colour-mapped field over the water with a colour bar; None hides it.
 
@@ -868,6 +943,9 @@ class Scene:
         clear : ndarray of bool (ny, nx), optional
             Points left clear whose values the contour lines still follow (P = 0 around
             an ensemble's probability).
+        under : bool, optional
+            Draw the layer under the bloom (a growth raster) instead of over it. Each
+            layer's colour bar goes left of those already shown.
         """
         layer = self._layers.get(title)
         if values is None:
@@ -882,13 +960,14 @@ class Scene:
         coloured = shown if clear is None else np.where(np.ravel(clear), np.nan, shown)
         if layer is None:
             nx, ny, _ = self._grid.dimensions
-            # over the bloom, under the front
+            # over the bloom (or over the water, under it), under the front
             layer = pv.ImageData(
                 dimensions=(nx, ny, 1),
                 spacing=self._grid.spacing,
-                origin=(*self._grid.origin[:2], 1.5 * self._lift),
+                origin=(*self._grid.origin[:2], (0.75 if under else 1.5) * self._lift),
             )
             layer.point_data[title] = coloured
+            bars = len(self._layers)
             self._layers[title] = layer
             self.plotter.add_mesh(
                 layer,
@@ -902,7 +981,7 @@ class Scene:
                 scalar_bar_args={
                     "title": title,
                     "vertical": True,
-                    "position_x": 0.9,
+                    "position_x": 0.9 - 0.1 * bars,
                     "position_y": 0.3,
                     "height": 0.4,
                     "width": 0.05,
@@ -938,7 +1017,7 @@ class Scene:
             self.plotter.add_mesh(
                 lines,
                 color=TEXT_RGB,
-                line_width=self._width * 1.5,
+                line_width=1.5,
                 lighting=False,
                 name=f"layer {title} lines",
                 reset_camera=False,
@@ -973,7 +1052,7 @@ class Scene:
         texture.interpolate = True
         texture.repeat = False
         self.plotter.add_mesh(
-            self._overlay(self._water, 1.5 * self._lift, (ny, nx)),
+            self._overlay(self._water, self._layers[title].origin[2], (ny, nx)),
             texture=texture,
             lighting=False,
             opacity=actor.prop.opacity,
@@ -1002,7 +1081,7 @@ class Scene:
             labels,
             name="points",
             font_size=max(9, round(size / 55)),
-            point_size=self._width * max(6.0, size / 90),
+            point_size=max(6.0, size / 90),
             point_color=POINT_RGB,
             text_color=TEXT_RGB,
             shape_color="white",
@@ -1052,7 +1131,7 @@ class Scene:
         self.camera = preset
 
     def screenshot(self) -> np.ndarray:
-        """Render and return the picture.
+        """Render and return the picture, its edges smoothed when anti-aliasing is on.
 
         Returns
         -------
@@ -1061,7 +1140,8 @@ class Scene:
         """
         self.plotter.render()
         image = self.plotter.screenshot(return_img=True)
-        return np.ascontiguousarray(image[..., :3], dtype=np.uint8)
+        image = np.ascontiguousarray(image[..., :3], dtype=np.uint8)
+        return smooth_edges(image) if self._anti_aliasing else image
 
     def close(self) -> None:
         """Release the plotter and its window."""

@@ -7,7 +7,7 @@ built at time 0.
 
 from __future__ import annotations
 
-from datetime import datetime
+from datetime import datetime, timezone
 
 import numpy as np
 import shapely
@@ -18,9 +18,11 @@ import solver
 from app import forcing, units
 from app.case import Case
 from app.errors import ScenarioError
+from app.render.density import observed_density
 from app.render.furniture import data_credits, wind_function
 from app.scenario import DEFAULT_START, Scenario
 from gis.bloom import BloomStart, read_bloom_phi
+from gis.gazetteer import lake_name, time_zone
 
 __all__ = [
     "MAX_RUN_STEPS",
@@ -30,9 +32,11 @@ __all__ = [
     "initial_phi",
     "initial_start",
     "lake_grid",
+    "local_start",
     "make_drift",
     "make_growth",
     "make_terrain",
+    "picture_on_grid",
     "place_name",
     "projected_shore",
     "start_time",
@@ -44,10 +48,16 @@ __all__ = [
 MAX_RUN_STEPS = 1_000_000
 #: Grid cells a seed's radius needs for its area and drift not to depend on the grid.
 SEED_CELLS = 2
+#: Most texels along a side of the picture draped under an image lake (a 1280x960 frame
+#: shows the lake on fewer pixels than this).
+BASEMAP_TEXELS = 1024
 
 
 def lake_grid(
-    scenario: Scenario, notes: list[str] | None = None, shore: list | None = None
+    scenario: Scenario,
+    notes: list[str] | None = None,
+    shore: list | None = None,
+    basemap: list | None = None,
 ) -> tuple[solver.Domain, gis.Projection, str]:
     """Return the boundary grid, the projection and a name for the scenario's lake.
 
@@ -60,6 +70,9 @@ def lake_grid(
     shore : list, optional
         Where to add the outline's water projected to the grid's metres, a
         shapely.MultiPolygon (nothing for a lake from an image).
+    basemap : list, optional
+        Where to add, for a lake from an image, the picture placed on the grid as
+        :func:`picture_on_grid` gives it (nothing for an outline).
 
     Returns
     -------
@@ -69,11 +82,12 @@ def lake_grid(
         Azimuthal equidistant about the lake's centre.
     name : str
         The lake's name, as the outline file gives it; for a built-in lake (whose GSHHG
-        name is an id) or a file without a name, its place and area (:func:`place_name`).
+        name is an id) or a file without a name, the gazetteer's name of the lake
+        (:func:`gis.gazetteer.lake_name`), else its place and area (:func:`place_name`).
     """
     lake, grid = scenario.lake, scenario.grid
     if lake.image is not None:
-        return _image_grid(scenario)
+        return _image_grid(scenario, basemap)
     if lake.file is not None:
         if not lake.file.is_file():
             raise ScenarioError(f"lake outline file {str(lake.file)!r} not found")
@@ -97,7 +111,8 @@ def lake_grid(
     if not name:
         west, south, east, north = outline.bounds
         lon, lat = lake.lake_at or ((west + east) / 2, (south + north) / 2)
-        name = place_name(lon, lat, domain.water_area())
+        area = domain.water_area()
+        name = lake_name(outline.bounds, area, (lon, lat)) or place_name(lon, lat, area)
     return domain, projection, name
 
 
@@ -145,7 +160,63 @@ def projected_shore(outline: gis.Outline, projection: gis.Projection) -> shapely
     )
 
 
-def _image_grid(scenario: Scenario) -> tuple[solver.Domain, gis.Projection, str]:
+def picture_on_grid(
+    image: gis.GeoImage, domain: solver.Domain, projection: gis.Projection | None = None
+) -> tuple[np.ndarray, tuple[float, float, float, float]]:
+    """Place a lake's picture on its grid, to drape it under the bloom.
+
+    A georeferenced picture is sampled as :func:`gis.voxelize_geoimage` samples it for the
+    boundary grid (each texel's centre through the projection to the picture's pixel),
+    at about the picture's own resolution and at most :data:`BASEMAP_TEXELS` a side; one
+    without georeference covers the whole grid, as :func:`gis.voxelize_image` lays it.
+
+    Parameters
+    ----------
+    image : gis.GeoImage
+        The lake's picture.
+    domain : solver.Domain
+        The grid built from it.
+    projection : gis.Projection, optional
+        The grid's projection; needed for a georeferenced picture.
+
+    Returns
+    -------
+    rgb : numpy.ndarray
+        uint8 (h, w, 3), row 0 south; grey off the picture.
+    extent : tuple of float
+        (x0, x1, y0, y1), the outer edges of the texels in the grid's metres: the grid's
+        cells' outer edges.
+    """
+    ny, nx = domain.shape
+    dx, dy = domain.spacing
+    ox, oy = domain.origin
+    extent = (ox - dx / 2, ox + (nx - 0.5) * dx, oy - dy / 2, oy + (ny - 0.5) * dy)
+    pixels = image.pixels if image.pixels.ndim == 3 else np.repeat(image.pixels[..., None], 3, 2)
+    h, w = image.shape
+    if not image.georeferenced:
+        step = int(np.ceil(max(h, w) / BASEMAP_TEXELS))
+        return np.ascontiguousarray(pixels[::-1][::step, ::step, :3]), extent
+    a, d, b, e, _, _ = image.transform
+    pixel = np.sqrt(abs(a * e - b * d))  # the picture's pixel, in its CRS's units
+    if image.crs is None or not image.crs.is_projected:
+        pixel *= 111_320.0 * np.cos(np.radians(projection.lat0))  # degrees: about, in metres
+    per_cell = np.clip(np.ceil(max(dx, dy) / pixel), 1, BASEMAP_TEXELS)
+    texels = min(BASEMAP_TEXELS, int(max(nx, ny) * per_cell))
+    scale = texels / max(nx, ny)
+    tx, ty = max(1, round(nx * scale)), max(1, round(ny * scale))
+    sx, sy = (extent[1] - extent[0]) / tx, (extent[3] - extent[2]) / ty
+    rgb, inside = gis.sample_image(
+        image, projection, (ty, tx), (sx, sy), (extent[0] + sx / 2, extent[2] + sy / 2)
+    )
+    if rgb.ndim == 2:
+        rgb = np.repeat(rgb[..., None], 3, 2)
+    rgb = np.where(inside[..., None], rgb[..., :3], np.uint8(200))
+    return np.ascontiguousarray(rgb, dtype=np.uint8), extent
+
+
+def _image_grid(
+    scenario: Scenario, basemap: list | None = None
+) -> tuple[solver.Domain, gis.Projection, str]:
     """Return the boundary grid of a top-view image: georeferenced, or scaled by lake.width."""
     from gis.image import read_image, voxelize_geoimage, voxelize_image
 
@@ -184,7 +255,10 @@ def _image_grid(scenario: Scenario) -> tuple[solver.Domain, gis.Projection, str]
         projection = gis.Projection(*(lake.center or (0.0, 0.0)))
     if solid.all():
         raise ScenarioError(f"{lake.image}: no water found in the image on this grid")
-    return solver.Domain(solid, spacing, origin), projection, name
+    domain = solver.Domain(solid, spacing, origin)
+    if basemap is not None:
+        basemap.append(picture_on_grid(image, domain, projection))
+    return domain, projection, name
 
 
 def grid_lonlat(domain: solver.Domain, projection: gis.Projection):
@@ -315,8 +389,9 @@ def small_seed_notes(scenario: Scenario, domain: solver.Domain) -> list[str]:
     and a shape that depend on where it falls on the grid, and drifts with them.
     """
     h = max(domain.spacing)
-    small = [(k, s.radius) for k, s in enumerate(scenario.seeds, start=1)
-             if s.radius < SEED_CELLS * h]
+    small = [
+        (k, s.radius) for k, s in enumerate(scenario.seeds, start=1) if s.radius < SEED_CELLS * h
+    ]
     if not small:
         return []
     names = ", ".join(str(k) for k, _ in small)
@@ -484,6 +559,45 @@ def start_time(scenario: Scenario) -> datetime:
             scenario.drift.station, speed_unit=scenario.drift.speed_unit or "m/s"
         ).times[0]
     return DEFAULT_START
+
+
+def local_start(scenario: Scenario, start: datetime, projection: gis.Projection) -> datetime:
+    """Return the clock at t = 0 as the lake's frames and files show it: in the lake's zone.
+
+    A ``start`` (or a station's first time) is shown in the time zone of the lake's centre
+    (:func:`gis.gazetteer.time_zone`): one with an offset as the same instant there, one
+    without as that wall-clock time there; the zone's offset and name at the start hold
+    for the whole run (a run across a change to or from summer time keeps the start's
+    offset, so that every time written is the right instant). With neither, the clock is
+    :data:`~app.scenario.DEFAULT_START`, in UTC (frames then show the elapsed time only).
+    Where no zone is known (a picture placed nowhere, a point in no zone), ``start`` as it
+    is.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``start``, ``drift.station`` and ``lake``.
+    start : datetime
+        :func:`start_time`'s clock at t = 0.
+    projection : gis.Projection
+        Its centre is the lake's place.
+
+    Returns
+    -------
+    datetime
+        The same instant, in the lake's zone where one is known.
+    """
+    lake = scenario.lake
+    placed = lake.image is None or lake.center is not None or lake.width is None
+    if start is DEFAULT_START or not placed:
+        return start
+    zone = time_zone(projection.lon0, projection.lat0)
+    if zone is None:
+        return start
+    local = start.replace(tzinfo=zone) if start.tzinfo is None else start.astimezone(zone)
+    # the zone's offset and name at the start, fixed for the run: adding hours to a
+    # zoneinfo time adds wall-clock hours, which across a DST change is not the instant
+    return local.replace(tzinfo=timezone(local.utcoffset(), local.tzname()))
 
 
 def make_drift(
@@ -729,7 +843,8 @@ def build_case(scenario: Scenario) -> Case:
     """
     notes: list[str] = []
     shore: list = []
-    domain, projection, lake_name = lake_grid(scenario, notes, shore)
+    basemap: list = []
+    domain, projection, name = lake_grid(scenario, notes, shore, basemap)
     start = start_time(scenario)
     phi0, bloom = initial_start(scenario, domain, projection)
     notes.extend(small_seed_notes(scenario, domain))
@@ -759,12 +874,13 @@ def build_case(scenario: Scenario) -> Case:
             "land); drop show = false to draw it"
         )
     return Case(
-        name=scenario.name or lake_name,
+        name=scenario.name or name,
         simulation=simulation,
         projection=projection,
         lake_area_m2=domain.water_area(),
         output_times=scenario.output_times,
-        start=start,
+        start=local_start(scenario, start, projection),
+        dated=start is not DEFAULT_START,
         terrain=make_terrain(scenario, domain, projection),
         render=scenario.render,
         seed_map_cleaning=None
@@ -784,5 +900,8 @@ def build_case(scenario: Scenario) -> Case:
         credits=data_credits(scenario),
         wind=wind_function(scenario, drift, ~domain.solid),
         shore=shore[0] if shore else None,
+        basemap=basemap[0] if basemap else None,
         drift=drift,
+        growth=growth,
+        observed_density=observed_density(scenario.seed_map, domain, projection),
     )

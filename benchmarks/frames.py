@@ -12,8 +12,9 @@ with the app's own code and prints, from one run, the median time per frame of
   RGBA image of the bloom texture's size, its texture's alpha rewritten before each render
   (as the bloom's is), rendered, read back and written as PNG;
 - the app's frame: :meth:`app.scene.Scene.update` from the simulation, the render and read
-  back (:meth:`~app.scene.Scene.screenshot`), and the PNG written as
-  :class:`app.frames.FrameWriter` writes it; each part separately;
+  back (:meth:`~app.scene.Scene.screenshot`, with its anti-aliasing), and the PNG written as
+  :class:`app.frames.FrameWriter` writes it; each part separately, and the anti-aliasing
+  (:func:`app.render.antialias.smooth_edges`) on its own;
 - the frame writer itself (:class:`app.frames.FrameWriter`), whose PNG is encoded in a
   background thread while the next frame renders: its wall time over the frames, the
   last PNG waited for, per frame.
@@ -41,6 +42,7 @@ os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkOSOpenGLRenderWindow")
 import pyvista as pv  # noqa: E402 (after the window class is chosen)
 
 from app.frames import PNG_COMPRESS_LEVEL, FrameWriter  # noqa: E402
+from app.render.antialias import smooth_edges  # noqa: E402
 from app.scenario import default_scenario, parse_size  # noqa: E402
 from app.scene import Scene  # noqa: E402
 from app.setup import build_case  # noqa: E402
@@ -88,7 +90,7 @@ def main(argv: list[str] | None = None) -> None:
         "--anti-aliasing",
         action=argparse.BooleanOptionalAction,
         default=True,
-        help="render.anti_aliasing (SSAA); on by default, as in the app",
+        help="render.anti_aliasing (edges smoothed after the read-back); on by default",
     )
     args = parser.parse_args(argv)
     size = parse_size(args.size, "--size")
@@ -102,6 +104,7 @@ def main(argv: list[str] | None = None) -> None:
     with tempfile.TemporaryDirectory() as tmp, Scene(case) as scene:
         folder = Path(tmp)
         parts = {"update": [], "render": [], "png": []}
+        smoothing = []
         for _ in range(args.frames):
             start = time.perf_counter()
             scene.update()
@@ -110,6 +113,9 @@ def main(argv: list[str] | None = None) -> None:
             frame = scene.screenshot()
             parts["render"].append(time.perf_counter() - start)
             parts["png"].append(write_png(folder / "frame.png", frame))
+            start = time.perf_counter()
+            smooth_edges(frame)  # part of the render above when anti-aliasing is on
+            smoothing.append(time.perf_counter() - start)
         app = {name: float(np.median(times)) for name, times in parts.items()}
         start = timeit.default_timer()
         with FrameWriter(scene, folder / "writer") as writer:
@@ -133,6 +139,7 @@ def main(argv: list[str] | None = None) -> None:
         f"{app['png']:.3f} s = {total:.3f} s a frame ({total / base:.1f}x the baseline; "
         "target <= 0.15 s)"
     )
+    print(f"anti-aliasing (smooth_edges) alone: {float(np.median(smoothing)):.3f} s a frame")
     print(
         f"frame writer, PNG in the background: {pipelined:.3f} s a frame, PNG included "
         f"({pipelined / base:.1f}x the baseline; target <= 0.15 s)"

@@ -85,7 +85,7 @@ def test_texture_alpha_between_nodes_follows_interpolated_phi(scene):
     alpha = scene.bloom.rgba[..., 3]
     land = scene.bloom.phi_at_texels(scene.case.domain.solid.astype(float)) > 0.5
     assert np.all(alpha[at > 0] == 0)
-    assert np.all(alpha[(at <= -DX) & ~land] == alpha.max())
+    assert np.all(alpha[(at <= -scene.bloom.feather) & ~land] == alpha.max())
 
 
 def test_texture_colour_is_tinted_algae(scene):

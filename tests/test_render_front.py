@@ -11,7 +11,7 @@ from test_render import DX, NX, NY, make_case, node_xy, sample
 
 import solver
 from app.scenario import RenderSpec
-from app.scene import SSAA_WIDTH, Scene
+from app.scene import Scene
 
 pytestmark = pytest.mark.plotting
 
@@ -63,8 +63,7 @@ def test_front_line_width_and_front_false():
         case = dataclasses.replace(make_case(), render=RenderSpec(size=(4 * height // 3, height)))
         with Scene(case) as scene:
             widths[height] = scene.plotter.actors["front"].prop.line_width
-    # drawn twice as wide as they look: SSAA scales them down
-    assert widths == {240: 1.0 * SSAA_WIDTH, 960: 2.0 * SSAA_WIDTH}
+    assert widths == {240: 1.0, 960: 2.0}  # drawn as wide as they look (AA after read-back)
     plain = dataclasses.replace(walled_case(), render=RenderSpec(size=(480, 360), front=False))
     with Scene(plain) as scene:
         assert not front_rgb(scene.screenshot()).any()

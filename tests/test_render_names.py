@@ -20,11 +20,11 @@ def test_place_name():
     assert place_name(-81.0, -26.9, 1.9e9) == "lake at 81.00 W 26.90 S, 1,900 km\u00b2"
 
 
-def test_a_lake_at_is_titled_by_its_place_and_the_area_of_its_caption():
+def test_a_lake_at_is_titled_by_its_name_and_the_area_of_its_caption():
     case = case_from(["run", "--lake-at", "6.5,46.45", "--cells", "40", "--duration", "1 h"])
     km2 = case.lake_area_m2 / 1e6
-    assert case.name == f"lake at 6.50 E 46.45 N, {km2:,.0f} km\u00b2"
-    assert "GSHHG" not in case.name and 450 < km2 < 620  # Lake Geneva: about 580 km^2
+    assert case.name == "Lake Geneva"  # the gazetteer's (tests/test_gazetteer.py)
+    assert 450 < km2 < 620  # Lake Geneva: about 580 km^2
     # the caption's "% of the lake" divides by the same area
     text = caption(case, 0.0, 0.1 * case.lake_area_m2)
     assert case.name in text and "(10.0 % of the lake)" in text

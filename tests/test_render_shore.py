@@ -12,7 +12,7 @@ import shapely
 from test_render import DX, NX, NY, bloom_mask, make_case, to_pixels
 
 from app.scenario import parse_scenario
-from app.scene import SSAA_WIDTH, Scene, shore_lines, water_polygon
+from app.scene import Scene, shore_lines, water_polygon
 from app.setup import build_case
 
 pytestmark = pytest.mark.plotting
@@ -108,8 +108,8 @@ def test_frames_render_anti_aliased_unless_turned_off():
             assert image.shape == (240, 320, 3)
             colours[smooth] = len(np.unique(image.reshape(-1, 3), axis=0))
             width = scene.plotter.actors["front"].prop.line_width
-            assert width == (SSAA_WIDTH if smooth else 1.0)
-    assert colours[True] > 2 * colours[False]  # blended edges
+            assert width == 1.0  # the same with anti-aliasing, done on the picture
+    assert colours[True] > 1.3 * colours[False]  # blended edges (see test_render_aa)
 
 
 def test_build_case_projects_the_outline_file_rings(tmp_path):

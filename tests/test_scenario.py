@@ -44,7 +44,7 @@ def test_minimal_defaults():
     assert s.seeds[0].radius == 2000.0
     assert s.growth.speed == 0.0
     assert s.drift.kind == "none"
-    assert s.grid.cells == 300
+    assert s.grid.cells == 600  # AUTO_CELLS
     assert s.start is None
     np.testing.assert_allclose(s.output_times, np.linspace(0, 12 * 3600, 25))
 

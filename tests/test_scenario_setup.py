@@ -37,7 +37,7 @@ def grid():
 def test_lake_grid_and_case(grid):
     domain, projection, name = grid
     assert max(domain.shape) == 60 and domain.solid.any() and (~domain.solid).any()
-    assert name.startswith("lake at 120.20 E 31.20 N, ") and "GSHHG" not in name  # no id
+    assert name == "Lake Tai (Taihu)"  # the gazetteer's name, not GSHHG's id
     case = build_case(scenario('[[seeds]]\nlon = 120.2\nlat = 31.2\nradius = "3 km"\n'))
     assert case.terrain is None
     assert case.lake_area_m2 == pytest.approx(domain.water_area())

@@ -308,7 +308,7 @@ class Furniture:
     bottom : float, optional
         Fraction of the window's height kept free at the bottom (the viewer's help line).
     legend : list of (str, colour, face), optional
-        The legend's entries (face: "rectangle", "-" for a line, "circle").
+        The legend's entries (face: "rectangle", "-" for a line, "circle", "arrow").
 
     Attributes
     ----------
@@ -382,6 +382,18 @@ class Furniture:
             if face == "circle":
                 angle = np.linspace(0.0, 2 * np.pi, 24, endpoint=False)
                 corners = 0.35 * np.column_stack([np.cos(angle), np.sin(angle)])
+            elif face == "arrow":  # pointing right; from the tip, so a fan of it is right
+                corners = np.array(
+                    [
+                        [0.5, 0.0],
+                        [0.15, 0.25],
+                        [0.15, 0.06],
+                        [-0.5, 0.06],
+                        [-0.5, -0.06],
+                        [0.15, -0.06],
+                        [0.15, -0.25],
+                    ]
+                )
             else:
                 half = 0.08 if face == "-" else 0.35
                 corners = np.array([[-0.5, -half], [0.5, -half], [0.5, half], [-0.5, half]])

@@ -1068,8 +1068,11 @@ class Scene:
         labels = []
         for k, p in enumerate(self.case.points):
             if first is not None and first[k] <= time + 1e-6:
-                when = self.case.start + timedelta(seconds=float(first[k]))
-                labels.append(f"{p.name}\nreached {when:%d %b %H:%M} (+{first[k] / 3600:.1f} h)")
+                reached = f"+{first[k] / 3600:.1f} h"  # no start of its own: elapsed only
+                if self.case.dated:
+                    when = self.case.start + timedelta(seconds=float(first[k]))
+                    reached = f"{when:%d %b %H:%M} ({reached})"
+                labels.append(f"{p.name}\nreached {reached}")
             else:
                 labels.append(p.name)
         if labels == self.point_labels:

@@ -63,6 +63,18 @@ def test_the_watch_point_is_marked_and_tells_its_arrival_once_reached():
 
 
 @pytest.mark.plotting
+def test_a_run_with_no_start_of_its_own_labels_the_arrival_by_elapsed_time():
+    viewer = Viewer(dataclasses.replace(watched_case(), dated=False), off_screen=True)
+    try:
+        viewer.press("Right")
+        viewer.press("Right")
+        first = viewer.player.watch.tracker.first[0]
+        assert viewer.scene.point_labels == [f"Intake\nreached +{first / 3600:.1f} h"]
+    finally:
+        viewer.close()
+
+
+@pytest.mark.plotting
 def test_a_shows_the_arrival_map_as_of_the_time_shown():
     viewer = Viewer(watched_case(), off_screen=True)
     try:

@@ -38,7 +38,7 @@ from scipy import ndimage
 
 from ._errors import SolverError
 from ._multigrid import Hierarchy
-from ._pressure import LAND, MAT, WATER, assemble, gradient
+from ._pressure import LAND, MAT, WATER, assemble, extend_into_water, gradient
 
 __all__ = ["Congestion", "CongestionStats", "covered_window", "mat_mask", "touching_land"]
 
@@ -140,13 +140,24 @@ def touching_land(labels: np.ndarray, count: int, solid: np.ndarray) -> np.ndarr
 class _Box:
     """The covered points' bounding box (padded), its patches and its mat."""
 
-    def __init__(self, phi: np.ndarray, solid: np.ndarray, pad: int) -> None:
-        covered = phi <= 0.0
-        covered &= ~solid
-        window = covered_window(covered, pad)
+    def __init__(
+        self, phi: np.ndarray, solid: np.ndarray, pad: int,
+        within: tuple[slice, slice] | None = None,
+    ) -> None:
+        ny, nx = phi.shape
+        ys, xs = within if within is not None else (slice(0, ny), slice(0, nx))
+        ys, xs = slice(*ys.indices(ny)[:2]), slice(*xs.indices(nx)[:2])
+        covered = np.zeros(phi.shape, dtype=bool)
+        part = covered[ys, xs]
+        np.less_equal(phi[ys, xs], 0.0, out=part)
+        part &= ~solid[ys, xs]
+        window = covered_window(part, 0)
         self.empty = window is None
         if window is None:
             return
+        (j0, j1), (i0, i1) = ((s.start, s.stop) for s in window)
+        window = (slice(max(j0 + ys.start - pad, 0), min(j1 + ys.start + pad, ny)),
+                  slice(max(i0 + xs.start - pad, 0), min(i1 + xs.start + pad, nx)))
         (self.j0, self.j1), (self.i0, self.i1) = ((s.start, s.stop) for s in window)
         # One ring more, outside everything: a link to it is a zero-flux grid edge.
         cov = np.pad(covered[window], 1)
@@ -241,6 +252,8 @@ class Congestion:
         dx: float,
         dy: float,
         extend: int = 3,
+        within: tuple[slice, slice] | None = None,
+        out: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> tuple[np.ndarray, np.ndarray, CongestionStats]:
         """Return the drift corrected for congestion against land.
 
@@ -257,6 +270,12 @@ class Congestion:
         extend : int
             Cells into uncovered water over which ``grad p`` is extended (layered averages
             of known 4-neighbours), so the free front moves with the mat.
+        within : (slice, slice), optional
+            Rows and columns that hold every covered point (a solver's band), so that
+            only they are searched for patches.
+        out : (numpy.ndarray, numpy.ndarray), optional
+            Arrays (ny, nx) to write ``ux_new, uy_new`` into (and return) instead of new
+            ones.
 
         Returns
         -------
@@ -278,13 +297,15 @@ class Congestion:
             or when phi is not finite next to a patch.
         """
         t_start = time.perf_counter()
-        phi, solid, ux, uy, dx, dy, extend = _check(phi, solid, ux, uy, dx, dy, extend)
-        ux_new = ux.copy()
-        uy_new = uy.copy()
-        box = _Box(phi, solid, extend + 1)
+        phi, solid, ux, uy, dx, dy, extend_cells = _check(phi, solid, ux, uy, dx, dy, extend)
+        box = _Box(phi, solid, extend_cells + 1, within)
         if box.empty or not box.mat.any():
             self._pressure = (phi.shape, (slice(0, 0), slice(0, 0)), np.zeros((0, 0)))
-            return ux_new, uy_new, CongestionStats()
+            if out is None:
+                return ux.copy(), uy.copy(), CongestionStats()
+            out[0][...] = ux
+            out[1][...] = uy
+            return out[0], out[1], CongestionStats()
         window = box.window()
         phib = np.pad(phi[window], 1, constant_values=1.0)
         uxb = np.pad(ux[window], 1)
@@ -336,17 +357,17 @@ class Congestion:
         gx, gy = np.empty(box.shape), np.empty(box.shape)
         gradient(kind, act, singular, p, phib, uxb, uyb, dx, dy, gx, gy)
 
-        # Extension into uncovered water, on the mat's own bounding box.
-        jj, ii = np.nonzero(mat)
-        W = box.width
-        jm0, jm1 = max(jj.min() - extend, 1), min(jj.max() + extend + 1, box.shape[0] - 1)
-        im0, im1 = max(ii.min() - extend, 1), min(ii.max() + extend + 1, W - 1)
-        sub = (slice(jm0 - 1, jm1 + 1), slice(im0 - 1, im1 + 1))
-        known = mat.copy()
-        _extend(gx[sub], gy[sub], known[sub], water[sub], extend)
-
+        # Extension into uncovered water.
+        known = mat.view(np.uint8).copy()
+        extend_into_water(gx, gy, kind, known, extend_cells)
         inner = (slice(1, -1), slice(1, -1))
-        kn = known[inner]
+        kn = known[inner].view(bool)
+        if out is None:
+            out = (ux.copy(), uy.copy())
+        else:
+            out[0][...] = ux
+            out[1][...] = uy
+        ux_new, uy_new = out
         view = ux_new[window]
         view[kn] -= gx[inner][kn]
         view = uy_new[window]
@@ -392,28 +413,3 @@ def _near(mask: np.ndarray) -> np.ndarray:
     for dj, di in ((0, 1), (0, -1), (1, 0), (-1, 0)):
         out |= _shift(mask, -dj, -di)
     return out
-
-
-def _extend(
-    gx: np.ndarray, gy: np.ndarray, known: np.ndarray, water: np.ndarray, layers: int
-) -> None:
-    """Extend gx, gy from the known points into water by ``layers`` layered averages.
-
-    The arrays are views with a ring of points that is never known or water.
-    """
-    inner = (slice(1, -1), slice(1, -1))
-    shifts = ((slice(1, -1), slice(2, None)), (slice(1, -1), slice(None, -2)),
-              (slice(2, None), slice(1, -1)), (slice(None, -2), slice(1, -1)))
-    for _ in range(layers):
-        k = known.astype(float)
-        count = sum(k[s] for s in shifts)
-        new = (count > 0) & water[inner] & ~known[inner]
-        if not new.any():
-            break
-        c = count[new]
-        for g in (gx, gy):
-            gk = g * k
-            total = sum(gk[s] for s in shifts)
-            g[inner][new] = total[new] / c
-        known[inner] |= new
-

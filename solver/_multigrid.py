@@ -336,7 +336,11 @@ class Hierarchy:
         rhs, guess : numpy.ndarray
             Right-hand side and first guess on the grid (0 off the active points).
         rtol : float
-            Stop when ``||rhs - A p|| <= rtol ||rhs||``.
+            Stop when the error's energy, estimated as ``r . M r`` with ``M`` the V-cycle
+            (``r`` the residual), is at most ``rtol**2`` times the solution's, ``p . rhs``.
+            The residual's own norm would not do: the ghost-fluid coefficients at the
+            free front (up to 100 times the others) make a guess that is 3 % off in
+            energy (the last step's pressure) have a residual several times ``rhs``.
         maxiter : int
             Most iterations.
 
@@ -355,20 +359,20 @@ class Hierarchy:
         res = np.zeros(n)
         ad = np.zeros(n)
         _residual_par(0, ny, nx, sol, rhs, *op, res)
-        tol2 = rtol * rtol * _dot(rhs, rhs, n)
-        if _dot(res, res, n) <= tol2:
-            return sol.reshape(self.shape), 0
+        tol2 = rtol * rtol
         z = self._cycle(res)
-        d = z.copy()
         rz = _dot(res, z, n)
+        if rz <= tol2 * abs(_dot(sol, rhs, n)):
+            return sol.reshape(self.shape), 0
+        d = z.copy()
         for k in range(1, maxiter + 1):
             _apply_par(ny, nx, d, *op, ad)
             alpha = rz / _dot(d, ad, n)
             _update(sol, res, d, ad, alpha, n)
-            if _dot(res, res, n) <= tol2:
-                return sol.reshape(self.shape), k
             z = self._cycle(res)
             rz, rz_old = _dot(res, z, n), rz
+            if rz <= tol2 * abs(_dot(sol, rhs, n)):
+                return sol.reshape(self.shape), k
             _direction(d, z, rz / rz_old, n)
         return sol.reshape(self.shape), -maxiter
 

@@ -9,11 +9,12 @@ covered points of free patches, which no mat point neighbours). See
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit, prange
 
 from ._kernels import PARALLEL
 
-__all__ = ["LAND", "MAT", "THETA_MIN", "WATER", "assemble", "gradient"]
+__all__ = ["LAND", "MAT", "THETA_MIN", "WATER", "assemble", "extend_into_water", "gradient"]
 
 MAT, WATER, LAND = 1, 2, 3
 #: Smallest fraction of a link at which the free front is placed (ghost fluid).
@@ -98,3 +99,40 @@ def gradient(kind, act, singular, p, phi, ux, uy, dx, dy, gx, gy):
                     gx[j, i] += 0.5 * face
                 else:
                     gy[j, i] += 0.5 * face
+
+
+@njit(cache=True)
+def extend_into_water(gx, gy, kind, known, layers):
+    """Extend gx, gy from the ``known`` points into uncovered water, layer by layer.
+
+    A water point with known 4-neighbours (known before this layer) takes their mean;
+    ``layers`` times. ``known`` (uint8: 1 known) is updated; the ring is never water.
+    """
+    ny, nx = kind.shape
+    level = np.where(known > 0, 0, -1)
+    for layer in range(1, layers + 1):
+        added = False
+        for j in range(1, ny - 1):
+            for i in range(1, nx - 1):
+                if kind[j, i] != WATER or level[j, i] >= 0:
+                    continue
+                count = 0
+                sx = 0.0
+                sy = 0.0
+                for dj, di in ((0, 1), (0, -1), (1, 0), (-1, 0)):
+                    lv = level[j + dj, i + di]
+                    if 0 <= lv < layer:
+                        count += 1
+                        sx += gx[j + dj, i + di]
+                        sy += gy[j + dj, i + di]
+                if count:
+                    gx[j, i] = sx / count
+                    gy[j, i] = sy / count
+                    level[j, i] = layer
+                    added = True
+        if not added:
+            break
+    for j in range(ny):
+        for i in range(nx):
+            if level[j, i] >= 0:
+                known[j, i] = 1

@@ -45,6 +45,8 @@ class AreaRecord:
         Most metres a front is moved in one step.
     width : float
         The band's clamp.
+    grows : bool, optional
+        Whether the simulation grows anything; without growth there is none to measure.
     """
 
     def __init__(
@@ -55,7 +57,9 @@ class AreaRecord:
         reach: int,
         cap: float,
         width: float,
+        grows: bool = True,
     ) -> None:
+        self.grows = bool(grows)
         self.solid = solid
         self.water_distance = water_distance
         self.spacing = spacing
@@ -78,11 +82,17 @@ class AreaRecord:
         """Whether a growth measurement is open (since :meth:`before_growth`)."""
         return self._near is not None
 
-    def _label(self, phi: np.ndarray) -> bool:
-        window = covered_window(phi <= 0.0, 2 * self.reach)  # land is never covered
+    def _label(self, phi: np.ndarray, within: tuple[slice, slice] | None) -> bool:
+        ys, xs = within if within is not None else (slice(0, phi.shape[0]), slice(0, phi.shape[1]))
+        window = covered_window(phi[ys, xs] <= 0.0, 0)  # land is never covered
         if window is None:
             self._labels = None
             return False
+        pad = 2 * self.reach
+        window = (slice(max(window[0].start + ys.start - pad, 0),
+                        min(window[0].stop + ys.start + pad, phi.shape[0])),
+                  slice(max(window[1].start + xs.start - pad, 0),
+                        min(window[1].stop + xs.start + pad, phi.shape[1])))
         covered = (phi[window] <= 0.0) & ~self.solid[window]
         labels, n = ndimage.label(covered, structure=_FOUR)
         self._window, self._labels = window, labels
@@ -92,12 +102,18 @@ class AreaRecord:
         dx, dy = self.spacing
         return label_areas(phi[self._window], labels, int(labels.max()), dx, dy)
 
-    def before_growth(self, phi: np.ndarray) -> None:
-        """Open a growth measurement: label the patches (when no record is carried yet)."""
+    def before_growth(self, phi: np.ndarray, within: tuple[slice, slice] | None = None) -> None:
+        """Open a growth measurement: label the patches (when no record is carried yet).
+
+        ``within`` (rows, columns) holds every covered point, when the caller knows.
+        """
         if self._labels is None:
-            if not self._label(phi):
+            if not self._label(phi, within):
                 return
             self._expected = self._areas(phi, self._labels)
+        if not self.grows:
+            self._near, self._start = self._labels, None
+            return
         # Growth moves a front at most half a cell: a point next to a patch is its own.
         self._near = ndimage.maximum_filter(self._labels, size=3)
         self._start = self._areas(phi, self._near)
@@ -113,7 +129,8 @@ class AreaRecord:
         if self._labels is None or self._near is None:
             return
         assert self._expected is not None
-        self._expected += self._areas(phi, self._near) - self._start
+        if self._start is not None:
+            self._expected += self._areas(phi, self._near) - self._start
         self._near = None
         if drift is not None:
             dx, dy = self.spacing
@@ -123,13 +140,15 @@ class AreaRecord:
                 self._labels.ravel(), weights=(div * dx * dy).ravel(),
                 minlength=self._expected.size)
 
-    def after_drift(self, phi: np.ndarray) -> float:
+    def after_drift(self, phi: np.ndarray, within: tuple[slice, slice] | None = None) -> float:
         """End a step: carry the record to the new patches and bring mats back to it.
 
         Parameters
         ----------
         phi : ndarray (ny, nx)
             The level set after the step, changed in place where a mat is moved.
+        within : (slice, slice), optional
+            Rows and columns that hold every covered point.
 
         Returns
         -------
@@ -140,7 +159,7 @@ class AreaRecord:
             return 0.0
         assert self._expected is not None
         old_labels, old_window, old_expected = self._labels, self._window, self._expected
-        if not self._label(phi):
+        if not self._label(phi, within):
             return 0.0
         labels, window = self._labels, self._window
         n = int(labels.max())
@@ -156,7 +175,11 @@ class AreaRecord:
             xs.start - old_window[1].start: xs.stop - old_window[1].start]
         area = self._areas(phi, labels)
         both = (labels > 0) & (old > 0)
-        key = np.unique(old[both].astype(np.int64) * (n + 1) + labels[both])
+        pairs = old[both].astype(np.int64) * (n + 1) + labels[both]
+        bins = old_expected.size * (n + 1)
+        # the (parent, child) pairs that overlap: a histogram when it is small, else a sort
+        key = (np.flatnonzero(np.bincount(pairs, minlength=bins)) if bins <= 4 * pairs.size
+               else np.unique(pairs))
         parent, child = np.divmod(key, n + 1)
         # A parent's record is shared by its children in proportion to their areas; a
         # child of several parents (a merge) adds their shares.

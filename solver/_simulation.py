@@ -218,12 +218,13 @@ class Simulation:
             np.clip(domain.water_distance, -self.width, self.width), dtype=self.dtype
         )
         self._congestion = None
+        self._projected: tuple[np.ndarray, np.ndarray] | None = None
         self._record = None
         if walls == "congestion" and domain.solid.any():
             self._congestion = Congestion()
             self._record = AreaRecord(domain.solid, self._water, domain.spacing,
                                       int(np.ceil(self.cfl)) + 2, RESTORE_CELLS * self._h,
-                                      self.width)
+                                      self.width, grows=self._grows)
         # Tiles holding solid points, and those within a step's reach of one.
         nty, ntx = _band.tile_shape(shape)
         pad = np.zeros((nty * _kernels.TILE, ntx * _kernels.TILE), dtype=bool)
@@ -385,7 +386,7 @@ class Simulation:
             if record is None and self._record is not None:
                 self._record.reset()
             elif record is not None and not record.measuring:
-                record.before_growth(phi)
+                record.before_growth(phi, _tiles_window(tiles, phi.shape))
             # Strang splitting: half the growth, the drift, the other half (second order
             # in time where growth and drift do not commute: a drift or growth that varies
             # in space, a mat's projected drift). Uniform ones commute: growth is then one
@@ -397,7 +398,7 @@ class Simulation:
             if mats:
                 if record is not None:
                     record.after_growth(phi, None if uniform else self._full(drift), dt)
-                ux, uy = self._project(drift)
+                ux, uy = self._project(drift, _tiles_window(tiles, phi.shape))
                 uniform = False
             _kernels.drift_velocity(layer, tiles, self._solid_tiles, ux, uy, uniform,
                                     self.walls == "congestion", self._ux, self._uy)
@@ -411,9 +412,10 @@ class Simulation:
                 _kernels.copy_tiles(work, phi, tiles)
                 self._extend_into_solid(tiles)
             if record is not None:
-                if record.after_drift(phi):
+                within = _tiles_window(tiles, phi.shape)
+                if record.after_drift(phi, within):
                     self._extend_into_solid(tiles)
-                record.before_growth(phi)
+                record.before_growth(phi, within)
             if strang:
                 self._grow(tiles, 0.5 * dt)
             if self.reinit_every and (self.steps + 1) % self.reinit_every == 0:
@@ -473,12 +475,16 @@ class Simulation:
         shape = self.domain.shape
         return np.broadcast_to(drift.ux, shape), np.broadcast_to(drift.uy, shape)
 
-    def _project(self, drift: _DriftField) -> tuple[np.ndarray, np.ndarray]:
+    def _project(self, drift: _DriftField, within: tuple[slice, slice]
+                 ) -> tuple[np.ndarray, np.ndarray]:
         """Return the drift with the congestion projection on the mats touching land."""
         assert self._congestion is not None
         ux, uy = self._full(drift)
         dx, dy = self.domain.spacing
-        ux, uy, _ = self._congestion.project(self.phi, self.domain.solid, ux, uy, dx, dy)
+        if self._projected is None:  # kept: a fresh 8 MB array a step costs page faults
+            self._projected = (np.empty(self.domain.shape), np.empty(self.domain.shape))
+        ux, uy, _ = self._congestion.project(self.phi, self.domain.solid, ux, uy, dx, dy,
+                                             within=within, out=self._projected)
         return (np.ascontiguousarray(ux, dtype=self.dtype),
                 np.ascontiguousarray(uy, dtype=self.dtype))
 
@@ -592,3 +598,14 @@ class Simulation:
             f"Simulation(t={self.time:g} s, steps={self.steps}, scheme={self.scheme!r}, "
             f"covered {self.covered_area():.6g} m^2)"
         )
+
+
+def _tiles_window(tiles: np.ndarray, shape: tuple[int, int]) -> tuple[slice, slice]:
+    """Return the rows and columns of the band's tiles: they hold every patch.
+
+    A patch's edge, at its front or along the shore (held near 0 there), is in the band,
+    so the band's bounding box is the patches'.
+    """
+    t = _kernels.TILE
+    return (slice(int(tiles[:, 0].min()) * t, min((int(tiles[:, 0].max()) + 1) * t, shape[0])),
+            slice(int(tiles[:, 1].min()) * t, min((int(tiles[:, 1].max()) + 1) * t, shape[1])))

@@ -53,6 +53,11 @@ HALO = 1
 #: Most cells a mat's free front is moved out in a step to give back the area the step
 #: lost (the area record's bound).
 RESTORE_CELLS = 0.25
+#: Courant number while a patch touches land (walls="congestion"): the mat's projected
+#: drift is taken from its shape at the start of the step, and its area after a day of
+#: growth against the shore moves by 3.6 % between Courant numbers 0.9 and 0.25, 0.9 %
+#: between 0.25 and 0.12 (examples/taihu_wind_station.toml, docs/model.md).
+MAT_CFL = 0.25
 
 Drift = tuple[float, float] | tuple[np.ndarray, np.ndarray] | Callable[[float], tuple]
 
@@ -101,7 +106,8 @@ class Simulation:
         for forcing that changes in time; it is sampled at the middle of each step.
     cfl : float, optional
         Courant number: a step drifts the front at most ``cfl`` cells (the fastest drift
-        in the band), and grows it at most half a cell. In (0, 10].
+        in the band), and grows it at most half a cell. In (0, 10]. While a patch
+        touches land (``walls="congestion"``) it is at most :data:`MAT_CFL` (0.25).
     reinit_every : int, optional
         Steps between checks of the distance property in the outer band (0: never).
     scheme : {"cubic", "bilinear"}, optional
@@ -299,7 +305,8 @@ class Simulation:
         The drift's speed is its largest in the band around the front (the only place
         where it moves anything). A callable drift is sampled at the start, middle and end
         of the step, and the step shortened until the Courant number holds at all three
-        (then lengthened again by a few bisections, as far as it still holds). Growth
+        (then lengthened again by a few bisections, as far as it still holds); while a
+        patch touches land the Courant number is at most :data:`MAT_CFL`. Growth
         moves the front by at most half a cell per step. When nothing moves, the step is
         ``limit`` (or ``max_dt``, or one hour).
 
@@ -318,13 +325,14 @@ class Simulation:
         gmax = _kernels.band_max_abs(self._growth, self._g_uniform, self._tiles)
         if gmax > 0:
             dt = min(dt, GROWTH_CELLS * self._h / gmax)
+        cfl = self._courant()
         if self._drift_fn is None:
             speed = self._speed(t)
-            return min(dt, self.cfl * self._h / speed) if speed > 0 else min(dt, 3600.0)
+            return min(dt, cfl * self._h / speed) if speed > 0 else min(dt, 3600.0)
         if not np.isfinite(dt):
             speed = self._speed(t)
-            dt = self.cfl * self._h / speed if speed > 0 else 3600.0
-        reach = self.cfl * self._h
+            dt = cfl * self._h / speed if speed > 0 else 3600.0
+        reach = cfl * self._h
 
         def fits(step: float) -> tuple[bool, float]:
             speed = max(self._speed(t), self._speed(t + 0.5 * step), self._speed(t + step))
@@ -348,6 +356,14 @@ class Simulation:
                 else:
                     too_long = mid
         return dt
+
+    def _courant(self) -> float:
+        """Return the next step's Courant number: at most MAT_CFL while a mat is held."""
+        if self._congestion is None or not self._tiles.shape[0]:
+            return self.cfl
+        if _kernels.touches_land(self.phi, self._layer, self._tiles, self._near_solid):
+            return min(self.cfl, MAT_CFL)
+        return self.cfl
 
     def step(self, dt: float | None = None) -> float:
         """Advance one step and return the dt taken.

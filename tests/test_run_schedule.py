@@ -35,6 +35,17 @@ def test_the_default_run_does_not_depend_on_the_number_of_frames():
     assert areas[1] == pytest.approx(areas[0], rel=0.01), areas
 
 
+def test_a_mat_growing_against_a_shore_does_not_depend_on_the_number_of_frames():
+    # examples/taihu_wind_station.toml: two bays' patches pushed onto their shores by a
+    # veering station wind for two days while they grow 30 m/h. The mats' drift follows
+    # their shape from the start of each step; the Courant number while one is held
+    # (MAT_CFL in solver/_simulation.py) keeps 2 and 400 output times (220 and 399
+    # steps) together: at the plain 0.9 they differed by 3.6 %.
+    base = scenario.load_scenario(EXAMPLES / "taihu_wind_station.toml")
+    areas = [_final_area(setup.build_case(base), n) for n in (2, 400)]
+    assert areas[1] == pytest.approx(areas[0], rel=0.01), areas
+
+
 @pytest.mark.slow
 def test_an_observed_map_converges_as_the_grid_is_refined():
     # The Gaofen-1 map of 2021-05-30, cleaned at min_patch (500 m) on its own grid, a day of

@@ -269,6 +269,11 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         with _option(("--frames", "output.frames"), ("--fps", "output.fps"), ("--movie", "movie")):
             changes["output"] = dataclasses.replace(scenario.output, **output)
     if args.name is not None:
+        if not args.name.strip():
+            raise _UsageError(
+                f"--name {args.name!r} is blank; give a title, or leave --name out to title "
+                "frames by the scenario's name or the lake's"
+            )
         changes["name"] = args.name
     render = {} if args.camera is None else {"camera": args.camera}
     if args.size is not None:

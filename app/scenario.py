@@ -176,6 +176,11 @@ class LakeSpec(_Section):
             raise ScenarioError(f"lake.{', lake.'.join(image_only)} go with lake.image")
 
 
+def _digits(text: str) -> bool:
+    """Whether ``text`` is ASCII digits (``str.isdigit`` also takes "²", which int refuses)."""
+    return text.isascii() and text.isdigit()
+
+
 @dataclass(frozen=True)
 class GridSpec(_Section):
     """The simulation grid: a number of cells across the lake, or a cell size.
@@ -200,7 +205,7 @@ class GridSpec(_Section):
         cells = self.cells  # "auto", or a whole number, before its range is checked
         if isinstance(cells, str):
             text = cells.strip().lower()
-            cells = AUTO_CELLS if text == "auto" else int(text) if text.isdigit() else cells
+            cells = AUTO_CELLS if text == "auto" else int(text) if _digits(text) else cells
         elif isinstance(cells, float) and cells.is_integer():
             cells = int(cells)
         if isinstance(cells, bool) or not isinstance(cells, int):

@@ -55,7 +55,7 @@ def test_a_lake_named_on_the_command_line_gets_the_default_grid_not_taihus():
     assert scenario_from_args(build_parser().parse_args(["run"])).grid.cells == 300
 
 
-@pytest.mark.parametrize("value", ['"many"', "12.5", "true", "3"])
+@pytest.mark.parametrize("value", ['"many"', "12.5", "true", "3", '"\u00b2"', '"-5"'])
 def test_a_bad_cells_is_one_line_naming_the_key(tmp_path, monkeypatch, capsys, value):
     with pytest.raises(ScenarioError, match=r"^s\.toml: grid\.cells = "):
         scenario(tmp_path, f"[grid]\ncells = {value}\n")

@@ -56,3 +56,12 @@ def test_a_bad_camera_is_a_command_line_mistake(capsys):
     assert main(["run", "--camera", "side"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("bloomfront: error:") and "--camera" in err[0]
+
+
+@pytest.mark.parametrize("name", ["", "   "])
+def test_a_blank_name_is_a_command_line_mistake(tmp_path, capsys, name):
+    out = tmp_path / "out"
+    assert main(["run", "--lake-at", "6.5,46.45", "--name", name, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("bloomfront: error: --name") and "blank" in err[0]
+    assert not out.exists()

@@ -20,7 +20,7 @@ land (its land faces carry no pressure gradient), so a mat drifted offshore keep
 
 The linear system is the SPD operator of ``-Laplace`` on the unknown points, assembled
 on the box's grid as a five-point stencil and solved by CG preconditioned with an
-aggregation multigrid V-cycle built for it (:mod:`solver._multigrid`, ``rtol = 1e-4``),
+aggregation multigrid V-cycle built for it (:mod:`solver._multigrid`, ``rtol = 1e-3``),
 from the last call's pressure as the first guess: a mat moves a fraction of a cell a
 step, so its pressure changes little and a few iterations suffice.
 
@@ -213,7 +213,8 @@ class Congestion:
     Parameters
     ----------
     rtol : float
-        Relative residual at which CG stops.
+        CG stops when the error's energy (estimated through the V-cycle) is at most
+        ``rtol**2`` of the solution's (:meth:`solver._multigrid.Hierarchy.solve`).
     max_rounds : int
         Most solves of the active set per call.
     max_iterations : int

@@ -402,7 +402,7 @@ class Simulation:
             if record is None and self._record is not None:
                 self._record.reset()
             elif record is not None and not record.measuring:
-                record.before_growth(phi, _tiles_window(tiles, phi.shape))
+                record.before_growth(phi, _tiles_window(tiles, phi, self.domain.solid))
             # Strang splitting: half the growth, the drift, the other half (second order
             # in time where growth and drift do not commute: a drift or growth that varies
             # in space, a mat's projected drift). Uniform ones commute: growth is then one
@@ -414,7 +414,7 @@ class Simulation:
             if mats:
                 if record is not None:
                     record.after_growth(phi, None if uniform else self._full(drift), dt)
-                ux, uy = self._project(drift, _tiles_window(tiles, phi.shape))
+                ux, uy = self._project(drift, _tiles_window(tiles, phi, self.domain.solid))
                 uniform = False
             _kernels.drift_velocity(layer, tiles, self._solid_tiles, ux, uy, uniform,
                                     self.walls == "congestion", self._ux, self._uy)
@@ -428,7 +428,7 @@ class Simulation:
                 _kernels.copy_tiles(work, phi, tiles)
                 self._extend_into_solid(tiles)
             if record is not None:
-                within = _tiles_window(tiles, phi.shape)
+                within = _tiles_window(tiles, phi, self.domain.solid)
                 if record.after_drift(phi, within):
                     self._extend_into_solid(tiles)
                 record.before_growth(phi, within)
@@ -616,12 +616,29 @@ class Simulation:
         )
 
 
-def _tiles_window(tiles: np.ndarray, shape: tuple[int, int]) -> tuple[slice, slice]:
-    """Return the rows and columns of the band's tiles: they hold every patch.
+def _tiles_window(tiles: np.ndarray, phi: np.ndarray, solid: np.ndarray
+                  ) -> tuple[slice, slice]:
+    """Return rows and columns that hold every patch: the band's tiles' and the edges'.
 
     A patch's edge, at its front or along the shore (held near 0 there), is in the band,
-    so the band's bounding box is the patches'.
+    so a covered point outside the band's bounding box lies on a straight run of covered
+    points off the band that ends on the grid's open edge (a patch reaching the edge has
+    no front there): the covered points on the grid's four edges widen the box to it.
     """
     t = _kernels.TILE
-    return (slice(int(tiles[:, 0].min()) * t, min((int(tiles[:, 0].max()) + 1) * t, shape[0])),
-            slice(int(tiles[:, 1].min()) * t, min((int(tiles[:, 1].max()) + 1) * t, shape[1])))
+    ny, nx = phi.shape
+    j0, j1 = int(tiles[:, 0].min()) * t, min((int(tiles[:, 0].max()) + 1) * t, ny)
+    i0, i1 = int(tiles[:, 1].min()) * t, min((int(tiles[:, 1].max()) + 1) * t, nx)
+    for row, along_x in ((0, True), (ny - 1, True), (0, False), (nx - 1, False)):
+        line = (phi[row], solid[row]) if along_x else (phi[:, row], solid[:, row])
+        hit = np.flatnonzero((line[0] <= 0.0) & ~line[1])
+        if not hit.size:
+            continue
+        lo, hi = int(hit[0]), int(hit[-1]) + 1
+        if along_x:
+            j0, j1 = min(j0, row), max(j1, row + 1)
+            i0, i1 = min(i0, lo), max(i1, hi)
+        else:
+            i0, i1 = min(i0, row), max(i1, row + 1)
+            j0, j1 = min(j0, lo), max(j1, hi)
+    return slice(j0, j1), slice(i0, i1)

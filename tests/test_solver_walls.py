@@ -227,3 +227,44 @@ def test_offshore_drift_takes_a_patch_off_the_shore_whole(cfl):
     x = sim.front().points[:, 0]
     assert x.min() == pytest.approx(36.0 - 5.0 - 15.0, abs=0.25)
     assert x.max() == pytest.approx(39.5 - 15.0, abs=0.75)
+
+
+_H = 50.0
+
+
+def _basin_covered_whole():
+    """A 30 x 40 basin in land, covered up to its shore; drift onshore."""
+    solid = np.ones((64, 80), dtype=bool)
+    solid[17:47, 20:60] = False
+    return solid, np.full(solid.shape, -10 * _H)
+
+
+def _edge_strip():
+    """Rows 0-119 of an open grid covered from edge to edge, a pier in the east."""
+    j, i = np.mgrid[0:200, 0:100]
+    solid = (i >= 80) & (j >= 100) & (j < 140)
+    return solid, (j - 119.5) * _H
+
+
+@pytest.mark.parametrize("case", [_basin_covered_whole, _edge_strip])
+def test_the_band_hint_holds_every_covered_point(monkeypatch, case):
+    # The simulation tells the projection and the area record where the patches are
+    # (solver._simulation._tiles_window): a patch reaching the grid's open edge has
+    # points far from any front and shore (here rows 0-89: the hint once missed them,
+    # and the projection solved a third of the mat). Truth: the covered points.
+    windows = []
+    hint = solver._simulation._tiles_window
+
+    def checked(tiles, phi, solid):
+        window = hint(tiles, phi, solid)
+        inside = np.zeros(phi.shape, dtype=bool)
+        inside[window] = True
+        windows.append(not ((phi <= 0) & ~solid & ~inside).any())
+        return window
+
+    monkeypatch.setattr(solver._simulation, "_tiles_window", checked)
+    solid, phi0 = case()
+    sim = solver.Simulation(solver.Domain(solid, _H), phi0, drift=(0.05, 0.02))
+    for _ in range(3):
+        sim.step()
+    assert windows and all(windows)

@@ -201,3 +201,21 @@ def test_the_last_pressure_as_first_guess_gives_the_fresh_answer_after_a_small_m
         np.testing.assert_allclose(u, u0, rtol=0, atol=1e-6 * U0)
         np.testing.assert_allclose(v, v0, rtol=0, atol=1e-6 * U0)
         np.testing.assert_allclose(c.pressure, fresh.pressure, rtol=0, atol=1e-6 * stats.max_p)
+
+
+def test_a_window_hint_and_kept_output_arrays_give_the_plain_answer():
+    # within: the tight rows and columns of the covered points (no padding: the box's
+    # own padding must reach past them); out: arrays holding garbage, written whole.
+    phi, solid = _rectangle()
+    ux, uy = _uniform(phi.shape, U0, 0.3 * U0)
+    u0, v0, _ = Congestion().project(phi, solid, ux, uy, H, H)
+    rows = np.flatnonzero((phi <= 0).any(axis=1))
+    cols = np.flatnonzero((phi <= 0).any(axis=0))
+    within = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
+    for field in (phi, np.full(phi.shape, 5 * H)):  # a mat, and nothing covered
+        out = (np.full(phi.shape, np.nan), np.full(phi.shape, np.nan))
+        u, v, _ = Congestion().project(field, solid, ux, uy, H, H, within=within, out=out)
+        assert u is out[0] and v is out[1]
+        expected = (u0, v0) if field is phi else (ux, uy)
+        np.testing.assert_array_equal(u, expected[0])
+        np.testing.assert_array_equal(v, expected[1])

@@ -158,14 +158,18 @@ def test_bad_arguments_are_refused_by_name(arg, value, match):
         Congestion().project(**args)
 
 
-def test_strip_against_a_wall_has_the_analytic_linear_pressure():
-    # A channel (walls top and bottom), land at x < 0 (the wall face is x = 0), the front
-    # at x = L between grid points, drift U = (-U0, 0) onshore.
+@pytest.mark.parametrize(("ny", "channel"), [(20, True), (1, False), (2, False), (5, False)])
+def test_strip_against_a_wall_has_the_analytic_linear_pressure(ny, channel):
+    # A channel (walls top and bottom, or the grid's own edges: zero flux too, on a mat
+    # of 1, 2 or 5 rows), land at x < 0 (the wall face is x = 0), the front at x = L
+    # between grid points, drift U = (-U0, 0) onshore.
     # dp/dn_out = U . n_out with n_out = -x: dp/dx = -U0; p(L) = 0: p = U0 (L - x) >= 0.
-    ny, nx, dx, dy = 20, 80, 2.0, 3.0
+    nx, dx, dy = 80, 2.0, 3.0
     solid = np.zeros((ny, nx), dtype=bool)
     solid[:, 0] = True
-    solid[[0, -1], :] = True
+    if channel:
+        solid[[0, -1], :] = True
+    rows = slice(1, -1) if channel else slice(None)
     x = (np.arange(nx) - 0.5) * dx
     length = 37.3 * dx + 0.37
     phi = np.broadcast_to(x - length, (ny, nx)).copy()
@@ -180,8 +184,8 @@ def test_strip_against_a_wall_has_the_analytic_linear_pressure():
     np.testing.assert_allclose(v[mat], 0.0, atol=1e-6 * U0)
     # grad p is extended 3 cells beyond the front: the front moves with the mat.
     front = int(np.ceil(length / dx + 0.5))
-    np.testing.assert_allclose(u[1:-1, front:front + 3], 0.0, atol=1e-6 * U0)
-    np.testing.assert_array_equal(u[1:-1, front + 3:], -U0)
+    np.testing.assert_allclose(u[rows, front:front + 3], 0.0, atol=1e-6 * U0)
+    np.testing.assert_array_equal(u[rows, front + 3:], -U0)
 
 
 def test_the_last_pressure_as_first_guess_gives_the_fresh_answer_after_a_small_move():

@@ -7,6 +7,7 @@ built at time 0.
 
 from __future__ import annotations
 
+import dataclasses
 from datetime import datetime, timezone
 
 import numpy as np
@@ -191,11 +192,12 @@ def picture_on_grid(
     dx, dy = domain.spacing
     ox, oy = domain.origin
     extent = (ox - dx / 2, ox + (nx - 0.5) * dx, oy - dy / 2, oy + (ny - 0.5) * dy)
-    pixels = image.pixels if image.pixels.ndim == 3 else np.repeat(image.pixels[..., None], 3, 2)
+    pixels = _rgb8(image.pixels)
     h, w = image.shape
     if not image.georeferenced:
         step = int(np.ceil(max(h, w) / BASEMAP_TEXELS))
-        return np.ascontiguousarray(pixels[::-1][::step, ::step, :3]), extent
+        return np.ascontiguousarray(pixels[::-1][::step, ::step]), extent
+    image = dataclasses.replace(image, pixels=pixels)
     a, d, b, e, _, _ = image.transform
     pixel = np.sqrt(abs(a * e - b * d))  # the picture's pixel, in its CRS's units
     if image.crs is None or not image.crs.is_projected:
@@ -208,10 +210,27 @@ def picture_on_grid(
     rgb, inside = gis.sample_image(
         image, projection, (ty, tx), (sx, sy), (extent[0] + sx / 2, extent[2] + sy / 2)
     )
-    if rgb.ndim == 2:
-        rgb = np.repeat(rgb[..., None], 3, 2)
-    rgb = np.where(inside[..., None], rgb[..., :3], np.uint8(200))
+    rgb = np.where(inside[..., None], rgb, np.uint8(200))
     return np.ascontiguousarray(rgb, dtype=np.uint8), extent
+
+
+def _rgb8(pixels: np.ndarray) -> np.ndarray:
+    """Return a picture's pixels as uint8 RGB (h, w, 3), to show.
+
+    One band is drawn grey; pixels of another type than uint8 (a float GeoTIFF) are
+    stretched from their lowest value to their highest, as :func:`gis.read_image` stretches
+    a 16-bit PNG (a cast would wrap them, or make a float picture black).
+    """
+    pixels = np.asarray(pixels)
+    if pixels.dtype != np.uint8:
+        values = pixels.astype(float)
+        finite = np.isfinite(values)
+        low, high = (values[finite].min(), values[finite].max()) if finite.any() else (0, 0)
+        scale = 255.0 / (high - low) if high > low else 0.0
+        pixels = np.rint((np.where(finite, values, low) - low) * scale).astype(np.uint8)
+    if pixels.ndim == 2:
+        pixels = pixels[..., None]
+    return pixels[..., :3] if pixels.shape[2] >= 3 else np.repeat(pixels[..., :1], 3, 2)
 
 
 def _image_grid(

@@ -95,3 +95,23 @@ def test_an_outline_lake_has_no_picture():
 
     args = ["run", "--lake-at", "120.2,31.2", "--cells", "40", "--duration", "1 h"]
     assert build_case(scenario_from_args(build_parser().parse_args(args))).basemap is None
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.uint16])
+def test_a_picture_of_another_type_is_stretched_not_cast(dtype):
+    import gis
+    import solver
+    from app.setup import picture_on_grid
+
+    # a one-band picture, water 0.1 and land 0.9 (a float GeoTIFF): cast, both are black
+    values = np.where(np.arange(40)[None, :] < 20, 0.1, 0.9) * np.ones((30, 1))
+    values = (values * 1000).astype(dtype) if dtype is np.uint16 else values.astype(dtype)
+    image = gis.GeoImage(values, transform=(STEP, 0.0, 0.0, -STEP, WEST, NORTH))
+    projection = gis.Projection(WEST + 20 * STEP, NORTH - 15 * STEP)
+    x0, y0 = projection.forward(WEST + 2 * STEP, NORTH - 28 * STEP)
+    domain = solver.Domain(np.zeros((24, 32), bool), (100.0, 100.0), (float(x0), float(y0)))
+    rgb, _ = picture_on_grid(image, domain, projection)
+    assert rgb.dtype == np.uint8 and rgb.shape[2] == 3
+    assert np.all(rgb[..., 0] == rgb[..., 2])  # grey
+    assert set(np.unique(rgb)) == {0, 255}  # the picture's two values, lowest to highest
+    assert rgb[:, 0].max() == 0 and rgb[:, -1].min() == 255  # water west, land east

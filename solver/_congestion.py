@@ -272,8 +272,9 @@ class Congestion:
             Cells into uncovered water over which ``grad p`` is extended (layered averages
             of known 4-neighbours), so the free front moves with the mat.
         within : (slice, slice), optional
-            Rows and columns that hold every covered point (a solver's band), so that
-            only they are searched for patches.
+            Rows and columns that hold every covered point, so that only they are
+            searched for patches (a simulation's band widened to the covered points on
+            the grid's open edges: ``solver._simulation._tiles_window``).
         out : (numpy.ndarray, numpy.ndarray), optional
             Arrays (ny, nx) to write ``ux_new, uy_new`` into (and return) instead of new
             ones.

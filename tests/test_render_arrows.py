@@ -102,6 +102,19 @@ def test_arrows_follow_a_drift_that_turns_and_a_gridded_drift():
         assert np.allclose(tip[:, 0] - tail[:, 0], (arrows.vectors[moving, 0] * arrows.scale))
 
 
+def test_the_arrows_scale_does_not_follow_the_output_schedule():
+    def gust(t):  # fastest at 1300 s, between the outputs of a 5-frame run
+        return (0.02 + 0.1 * np.exp(-(((t - 1300.0) / 400.0) ** 2)), 0.0)
+
+    scales = []
+    for frames in (5, 101):
+        case = arrow_case(drift=gust)
+        case = dataclasses.replace(case, output_times=np.linspace(0.0, 4000.0, frames))
+        with Scene(case) as scene:
+            scales.append((scene.arrows.scale, scene.arrows.key_speed))
+    assert scales[0] == pytest.approx(scales[1], rel=1e-12)
+
+
 def test_no_arrows_by_default_and_none_without_drift():
     with Scene(dataclasses.replace(make_case(), render=RenderSpec(size=(160, 120)))) as scene:
         assert scene.arrows is None and "drift arrows" not in scene.plotter.actors

@@ -47,7 +47,8 @@ ARROWS_ACROSS = 18
 LONGEST = 0.8
 #: Arrows' colour: dark, to read over the water, the bloom and the key's paper alike.
 ARROW_RGB = (0.06, 0.06, 0.08)
-#: Samples of a drift that changes in time over which the run's fastest drift is taken.
+#: Times, evenly over the run, at which a drift that changes in time is sampled for the
+#: run's fastest drift.
 _SPEED_SAMPLES = 25
 # Shaft half-width as a share of the arrows' spacing; the head is 3.5 times as wide as the
 # shaft and 6 shaft half-widths long (shorter arrows get a smaller head, in proportion).
@@ -204,11 +205,9 @@ class DriftArrows:
         """Return the fastest drift at the arrows' nodes over the run (m/s)."""
         if len(self.centres) == 0:
             return 0.0
-        times = np.asarray(self.case.output_times, dtype=float)
-        if not callable(self.case.drift):
-            times = times[:1]
-        elif len(times) > _SPEED_SAMPLES:
-            times = times[np.linspace(0, len(times) - 1, _SPEED_SAMPLES).round().astype(int)]
+        # the same times whatever the output schedule, so that the arrows' scale is too
+        end = float(self.case.output_times[-1])
+        times = np.linspace(0.0, end, _SPEED_SAMPLES) if callable(self.case.drift) else [0.0]
         return max(float(np.hypot(*self._at_nodes(t).T).max(initial=0.0)) for t in times)
 
     def update(self, time: float) -> None:

@@ -25,6 +25,7 @@ import solver
 from app import __version__, units
 from app.errors import AppError, ScenarioError
 from app.scenario import (
+    AUTO_CELLS,
     GridSpec,
     LakeSpec,
     Scenario,
@@ -77,6 +78,11 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _cells(text: str) -> int | str:
+    """``--cells``: a whole number > 0, or "auto" (:data:`app.scenario.AUTO_CELLS`)."""
+    return "auto" if text.strip().lower() == "auto" else _positive_int(text)
+
+
 def _add_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "scenario",
@@ -125,7 +131,10 @@ def _add_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--duration", metavar="TIME", help='simulated time, such as "2 days"')
     p.add_argument(
-        "--cells", type=_positive_int, metavar="N", help="grid cells along the lake's longer side"
+        "--cells",
+        type=_cells,
+        metavar="N",
+        help=f'grid cells along the lake\'s longer side, or "auto" ({AUTO_CELLS})',
     )
     p.add_argument(
         "--frames",

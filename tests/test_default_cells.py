@@ -45,6 +45,8 @@ def test_given_cells_or_spacing_win(tmp_path):
     (tmp_path / "s.toml").write_text(BASE + "[grid]\ncells = 50\n")
     args = build_parser().parse_args(["run", str(tmp_path / "s.toml"), "--cells", "45"])
     assert scenario_from_args(args).grid.cells == 45
+    args = build_parser().parse_args(["run", str(tmp_path / "s.toml"), "--cells", "Auto"])
+    assert scenario_from_args(args).grid.cells == AUTO_CELLS  # as cells = "auto" in a file
 
 
 def test_a_lake_named_on_the_command_line_gets_the_default_grid_not_taihus():

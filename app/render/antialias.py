@@ -90,6 +90,8 @@ def _luma(grey: np.ndarray, y: int, x: int) -> float:
 def _blend(image, grey, points, search, subpixel, out):  # noqa: C901 - FXAA's one pass
     """Blend each edge pixel ``points[k] = (x, y)`` of ``image`` into ``out`` (FXAA 3.11)."""
     height, width = grey.shape
+    dist = np.empty(2)  # each side: pixels to the end of the stair step (reused: no heap)
+    end = np.empty(2)  # and the edge's luma there, less the middle
     for k in range(points.shape[0]):
         x, y = points[k, 0], points[k, 1]
         m = _luma(grey, y, x)
@@ -114,8 +116,6 @@ def _blend(image, grey, points, search, subpixel, out):  # noqa: C901 - FXAA's o
         gradient = 0.25 * max(grad_before, grad_after)
 
         # follow the edge both ways, half way across it, until its luma leaves the middle
-        dist = np.empty(2)
-        end = np.empty(2)
         for side in range(2):
             direction = -1 if side == 0 else 1
             dist[side] = search

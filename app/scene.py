@@ -135,7 +135,9 @@ def _zone(when) -> str:
     """`` CST (UTC+08:00)``: a clock's zone and offset, or "" for a time without a zone."""
     if when.tzinfo is None:
         return ""
-    offset = "UTC" + (when.isoformat()[-6:] if when.utcoffset() else "")
+    minutes = round(when.utcoffset().total_seconds() / 60)  # a local mean time has seconds
+    sign, minutes = "+-"[minutes < 0], abs(minutes)
+    offset = "UTC" + (f"{sign}{minutes // 60:02d}:{minutes % 60:02d}" if minutes else "")
     name = when.tzname() or ""
     if name[:1] in ("", "+", "-") or name.startswith("UTC"):  # no name but the offset
         return f" {offset}"

@@ -65,3 +65,18 @@ def test_a_blank_name_is_a_command_line_mistake(tmp_path, capsys, name):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("bloomfront: error: --name") and "blank" in err[0]
     assert not out.exists()
+
+
+def test_a_clock_zone_is_its_name_and_its_offset_to_the_minute():
+    from datetime import UTC, datetime, timedelta, timezone
+    from zoneinfo import ZoneInfo
+
+    from app.scene import _zone
+
+    assert _zone(datetime(2021, 5, 30, 8)) == ""
+    assert _zone(datetime(2021, 5, 30, tzinfo=UTC)) == " UTC"
+    assert _zone(datetime(2021, 5, 30, 8, tzinfo=ZoneInfo("Asia/Shanghai"))) == " CST (UTC+08:00)"
+    assert _zone(datetime(2021, 5, 30, tzinfo=ZoneInfo("Asia/Kathmandu"))) == " UTC+05:45"
+    assert _zone(datetime(2021, 5, 30, tzinfo=timezone(-timedelta(hours=3.5)))) == " UTC-03:30"
+    # Shanghai's local mean time before 1901 is 8:05:43 ahead: shown to the minute
+    assert _zone(datetime(1890, 5, 30, tzinfo=ZoneInfo("Asia/Shanghai"))) == " LMT (UTC+08:06)"

@@ -240,6 +240,10 @@ def read_image(
         )
         if pixels.ndim == 3 and pixels.shape[2] > 3:  # a multi-band product: its first 3
             pixels = pixels[:, :, :3]
+        elif pixels.ndim == 3 and pixels.shape[2] == 2:  # grey and alpha
+            alpha = pixels[:, :, 1] > 0
+            valid = alpha if valid is None else valid & alpha
+            pixels = pixels[:, :, 0]
     else:
         try:
             with _c_stderr_to_log(path):
@@ -311,17 +315,17 @@ def _as_pixels(image: Any) -> tuple[np.ndarray, np.ndarray | None, str]:
         img = read_image(image)
         return img.pixels, img.valid, img.source
     arr = _image_array(image, "image")
-    if arr.ndim == 3 and arr.shape[2] not in (1, 3, 4):
+    if arr.ndim == 3 and arr.shape[2] not in (1, 2, 3, 4):
         raise GISError(
-            f"image of shape {arr.shape} is not an image; give (H, W), (H, W, 3) RGB or "
-            "(H, W, 4) RGBA"
+            f"image of shape {arr.shape} is not an image; give (H, W), (H, W, 2) grey and "
+            "alpha, (H, W, 3) RGB or (H, W, 4) RGBA"
         )
     if min(arr.shape[:2]) < 2:
         raise GISError(f"image of shape {arr.shape} is too small; give at least 2 x 2 pixels")
     valid = None
-    if arr.ndim == 3 and arr.shape[2] == 4:
-        valid = arr[:, :, 3] > 0
-        arr = arr[:, :, :3]
+    if arr.ndim == 3 and arr.shape[2] in (2, 4):  # the last band is alpha
+        valid = arr[:, :, -1] > 0
+        arr = arr[:, :, :-1]
     if arr.ndim == 3 and arr.shape[2] == 1:
         arr = arr[:, :, 0]
     return arr, valid, "image"

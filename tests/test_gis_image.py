@@ -165,6 +165,20 @@ def test_segment_synthetic_lake(synthetic):
     assert iou(water, truth) > 0.97
 
 
+@pytest.mark.parametrize("bands", ["grey and alpha", "rgba"])
+def test_segment_two_and_four_band_pictures(synthetic, bands):
+    # A GeoTIFF may carry grey + alpha or RGBA: the colour bands are the picture.
+    rgb, truth = synthetic
+    alpha = np.full(truth.shape + (1,), 255, dtype=np.uint8)
+    if bands == "rgba":
+        image = np.concatenate([rgb, alpha], axis=2)
+    else:
+        noise = np.random.default_rng(1).normal(0, 8, truth.shape)
+        grey = np.clip(np.where(truth, 60.0, 170.0) + noise, 0, 255).astype(np.uint8)
+        image = np.concatenate([grey[:, :, None], alpha], axis=2)
+    assert iou(segment_water(image), truth) > 0.9
+
+
 def test_segment_large_image_on_a_scaled_copy(synthetic):
     rgb, truth = synthetic
     water = segment_water(rgb, max_pixels=20_000)

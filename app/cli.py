@@ -15,7 +15,6 @@ import logging
 import math
 import os
 import re
-import signal
 import sys
 from collections.abc import Iterator, Sequence
 from pathlib import Path
@@ -23,6 +22,7 @@ from pathlib import Path
 import gis
 import solver
 from app import __version__, units
+from app._interrupts import Terminated, interrupts
 from app.errors import AppError, ScenarioError
 from app.scenario import (
     AUTO_CELLS,
@@ -41,10 +41,6 @@ DEFAULT_OUT = Path("bloomfront-out")
 
 class _UsageError(Exception):
     """A command-line mistake (exit status 2)."""
-
-
-class _Terminated(KeyboardInterrupt):
-    """SIGTERM arrived: stop as an interrupt does (everything staged is removed)."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -458,25 +454,6 @@ def _quiet_libraries() -> Iterator[_Log]:
         root.removeHandler(log)
 
 
-@contextlib.contextmanager
-def _sigterm_interrupts() -> Iterator[None]:
-    """Make SIGTERM (``timeout``, ``docker stop``, a scheduler) stop the run like Ctrl-C."""
-
-    def terminate(signum, frame):
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # one is enough: clean up in peace
-        raise _Terminated
-
-    try:
-        previous = signal.signal(signal.SIGTERM, terminate)
-    except ValueError:  # not the main thread: signals are not ours to handle
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
 def _joined_negative_values(argv: list[str]) -> list[str]:
     """Join ``--lake-at -81.2,42.2`` into ``--lake-at=-81.2,42.2``.
 
@@ -514,7 +491,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if implicit:
         argv.insert(0, "run")
     try:
-        with _sigterm_interrupts(), _quiet_libraries() as log:
+        with interrupts(), _quiet_libraries() as log:
             if implicit and first.isidentifier() and not Path(first).exists():  # mistyped
                 raise _UsageError(
                     f"unknown command {first!r}; use 'bloomfront run' or 'bloomfront view', "
@@ -530,7 +507,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (AppError, solver.SolverError, gis.GISError, OSError) as error:
         print(f"bloomfront: error: {_one_line(error)}", file=sys.stderr)
         return 1
-    except _Terminated:
+    except Terminated:
         print("bloomfront: terminated (SIGTERM); the output folder is as it was", file=sys.stderr)
         return 143
     except KeyboardInterrupt:

@@ -18,6 +18,7 @@ import pyvista as pv
 import shapely
 from scipy import ndimage
 
+from app._interrupts import held
 from app._texture import BloomImage
 from app.render.antialias import smooth_edges
 from app.render.arrows import ARROW_RGB, DriftArrows
@@ -1143,8 +1144,9 @@ class Scene:
         numpy.ndarray
             uint8 array (height, width, 3).
         """
-        self.plotter.render()
-        image = self.plotter.screenshot(return_img=True)
+        with held():  # the furniture's observers run inside VTK's render
+            self.plotter.render()
+            image = self.plotter.screenshot(return_img=True)
         image = np.ascontiguousarray(image[..., :3], dtype=np.uint8)
         return smooth_edges(image) if self._anti_aliasing else image
 

@@ -648,12 +648,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="observed bloom map: georeferenced picture, GeoJSON or Shapefile",
     )
     p.add_argument(
-        "--time",
-        metavar="ISO",
-        help="observed time, such as 2021-05-30T20:00:00+08:00 (default: the "
-        "map's own, a GeoJSON's time property)",
-    )
-    p.add_argument(
         "--fit",
         required=True,
         metavar="KEY,KEY",

@@ -615,7 +615,13 @@ def _cell(value: float | None) -> str:
 
 
 def add_map_arguments(p: argparse.ArgumentParser) -> None:
-    """Add the options that say how to read an observed map (as ``[seed_map]`` takes)."""
+    """Add the options that say how to read an observed map and when it was seen."""
+    p.add_argument(
+        "--time",
+        metavar="ISO",
+        help="observed time, such as 2021-05-30T20:00:00+08:00 (default: the "
+        "map's own, a GeoJSON's time property)",
+    )
     p.add_argument(
         "--crs", metavar="CRS", help="CRS of the map's world file or outline, such as EPSG:32651"
     )
@@ -673,12 +679,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         type=Path,
         metavar="OBSERVED",
         help="observed bloom map: georeferenced picture, GeoJSON or Shapefile",
-    )
-    p.add_argument(
-        "--time",
-        metavar="ISO",
-        help="observed time, such as 2021-05-30T20:00:00+08:00 (default: the "
-        "map's own, a GeoJSON's time property)",
     )
     add_map_arguments(p)
     p.set_defaults(handler=command)

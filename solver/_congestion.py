@@ -40,7 +40,9 @@ from ._errors import SolverError
 from ._multigrid import Hierarchy
 from ._pressure import LAND, MAT, WATER, assemble, extend_into_water, gradient
 
-__all__ = ["Congestion", "CongestionStats", "covered_window", "mat_mask", "touching_land"]
+__all__ = [
+    "Congestion", "CongestionStats", "covered_window", "mat_mask", "part_of", "touching_land"
+]
 
 
 
@@ -106,18 +108,33 @@ def _check(
     return phi, arrays[0], arrays[1], arrays[2], steps[0], steps[1], int(extend)
 
 
-def covered_window(covered: np.ndarray, pad: int) -> tuple[slice, slice] | None:
+def part_of(within: tuple[slice, slice] | None, shape: tuple[int, int]) -> tuple[slice, slice]:
+    """Return ``within`` (rows, columns) with plain bounds; the whole grid when None."""
+    if within is None:
+        return slice(0, shape[0]), slice(0, shape[1])
+    return (slice(*within[0].indices(shape[0])[:2]), slice(*within[1].indices(shape[1])[:2]))
+
+
+def covered_window(
+    covered: np.ndarray,
+    pad: int,
+    within: tuple[slice, slice] | None = None,
+    shape: tuple[int, int] | None = None,
+) -> tuple[slice, slice] | None:
     """Return the rows and columns holding ``covered`` points, widened by ``pad``.
 
-    None when nothing is covered.
+    ``covered`` is the part ``within`` (plain bounds, see :func:`part_of`; default the
+    whole) of a grid of ``shape`` (default ``covered``'s); the window is in that grid's
+    indices, clipped to it. None when nothing is covered.
     """
     rows = np.flatnonzero(covered.any(axis=1))
     if rows.size == 0:
         return None
     cols = np.flatnonzero(covered[rows[0]: rows[-1] + 1].any(axis=0))
-    ny, nx = covered.shape
-    return (slice(max(rows[0] - pad, 0), min(rows[-1] + pad + 1, ny)),
-            slice(max(cols[0] - pad, 0), min(cols[-1] + pad + 1, nx)))
+    ny, nx = covered.shape if shape is None else shape
+    j, i = (0, 0) if within is None else (within[0].start, within[1].start)
+    return (slice(max(j + rows[0] - pad, 0), min(j + rows[-1] + pad + 1, ny)),
+            slice(max(i + cols[0] - pad, 0), min(i + cols[-1] + pad + 1, nx)))
 
 
 def touching_land(labels: np.ndarray, count: int, solid: np.ndarray) -> np.ndarray:
@@ -144,20 +161,15 @@ class _Box:
         self, phi: np.ndarray, solid: np.ndarray, pad: int,
         within: tuple[slice, slice] | None = None,
     ) -> None:
-        ny, nx = phi.shape
-        ys, xs = within if within is not None else (slice(0, ny), slice(0, nx))
-        ys, xs = slice(*ys.indices(ny)[:2]), slice(*xs.indices(nx)[:2])
+        within = part_of(within, phi.shape)
         covered = np.zeros(phi.shape, dtype=bool)
-        part = covered[ys, xs]
-        np.less_equal(phi[ys, xs], 0.0, out=part)
-        part &= ~solid[ys, xs]
-        window = covered_window(part, 0)
+        part = covered[within]
+        np.less_equal(phi[within], 0.0, out=part)
+        part &= ~solid[within]
+        window = covered_window(part, pad, within, phi.shape)
         self.empty = window is None
         if window is None:
             return
-        (j0, j1), (i0, i1) = ((s.start, s.stop) for s in window)
-        window = (slice(max(j0 + ys.start - pad, 0), min(j1 + ys.start + pad, ny)),
-                  slice(max(i0 + xs.start - pad, 0), min(i1 + xs.start + pad, nx)))
         (self.j0, self.j1), (self.i0, self.i1) = ((s.start, s.stop) for s in window)
         # One ring more, outside everything: a link to it is a zero-flux grid edge.
         cov = np.pad(covered[window], 1)

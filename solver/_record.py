@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-from ._congestion import covered_window, touching_land
+from ._congestion import covered_window, part_of, touching_land
 from ._reinit import label_areas
 
 __all__ = ["AreaRecord"]
@@ -83,16 +83,12 @@ class AreaRecord:
         return self._near is not None
 
     def _label(self, phi: np.ndarray, within: tuple[slice, slice] | None) -> bool:
-        ys, xs = within if within is not None else (slice(0, phi.shape[0]), slice(0, phi.shape[1]))
-        window = covered_window(phi[ys, xs] <= 0.0, 0)  # land is never covered
+        within = part_of(within, phi.shape)
+        # land is never covered
+        window = covered_window(phi[within] <= 0.0, 2 * self.reach, within, phi.shape)
         if window is None:
             self._labels = None
             return False
-        pad = 2 * self.reach
-        window = (slice(max(window[0].start + ys.start - pad, 0),
-                        min(window[0].stop + ys.start + pad, phi.shape[0])),
-                  slice(max(window[1].start + xs.start - pad, 0),
-                        min(window[1].stop + xs.start + pad, phi.shape[1])))
         covered = (phi[window] <= 0.0) & ~self.solid[window]
         labels, n = ndimage.label(covered, structure=_FOUR)
         self._window, self._labels = window, labels

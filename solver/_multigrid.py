@@ -356,6 +356,8 @@ class Hierarchy:
         op = (self._diag, self._wx, self._wy, self._act)
         sol = np.array(guess, dtype=float).ravel()
         rhs = np.ascontiguousarray(rhs, dtype=float).ravel()
+        if not rhs.any():  # the energy test below needs a solution with some energy
+            return np.zeros(self.shape), 0
         res = np.zeros(n)
         ad = np.zeros(n)
         _residual_par(0, ny, nx, sol, rhs, *op, res)

@@ -83,3 +83,11 @@ def test_a_good_first_guess_needs_no_iteration():
     again, iterations = hierarchy.solve(rhs, p, 1e-6, 200)
     assert iterations == 0
     np.testing.assert_array_equal(again, p)
+
+
+def test_a_zero_right_hand_side_gives_zero_whatever_the_guess():
+    rng = np.random.default_rng(5)
+    diag, wx, wy, act = _operator(rng.random((20, 20)) < 0.9, rng)
+    guess = np.where(act, rng.normal(size=act.shape), 0.0)
+    p, iterations = Hierarchy(diag, wx, wy, act).solve(np.zeros(act.shape), guess, 1e-3, 50)
+    assert iterations == 0 and not p.any()

@@ -117,21 +117,22 @@ def median_of(fn, repeat: int) -> float:
 def record_congestion(sim: solver.Simulation) -> list[tuple[float, object]]:
     """Wrap the simulation's congestion projection; return the list its calls append to.
 
-    Each entry is (wall seconds, CongestionStats) of one ``project`` call made by a step.
+    Each entry is (wall seconds, CongestionStats) of one ``correction`` call made by a
+    step (the projection's work: the step subtracts it from the drift).
     """
     calls: list[tuple[float, object]] = []
     congestion = getattr(sim, "_congestion", None)
     if congestion is None:
         return calls
-    project = congestion.project
+    correction = congestion.correction
 
     def timed(*args, **kwargs):
         t0 = time.perf_counter()
-        result = project(*args, **kwargs)
+        result = correction(*args, **kwargs)
         calls.append((time.perf_counter() - t0, result[-1]))
         return result
 
-    congestion.project = timed
+    congestion.correction = timed
     return calls
 
 

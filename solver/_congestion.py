@@ -38,7 +38,7 @@ from scipy import ndimage
 
 from ._errors import SolverError
 from ._multigrid import Hierarchy
-from ._pressure import LAND, MAT, WATER, assemble, extend_into_water, gradient
+from ._pressure import MAT, assemble, classify, extend_into_water, gradient
 
 __all__ = [
     "Congestion", "CongestionStats", "covered_window", "mat_mask", "part_of", "touching_land"
@@ -155,38 +155,33 @@ def touching_land(labels: np.ndarray, count: int, solid: np.ndarray) -> np.ndarr
 
 
 class _Box:
-    """The covered points' bounding box (padded), its patches and its mat."""
+    """The covered points' bounding box (padded, and a ring more), its points' kinds.
+
+    ``kind`` and ``act`` are :func:`solver._pressure.classify`'s; ``phi`` is phi on the
+    box (1 on the ring).
+    """
 
     def __init__(
         self, phi: np.ndarray, solid: np.ndarray, pad: int,
         within: tuple[slice, slice] | None = None,
     ) -> None:
         within = part_of(within, phi.shape)
-        covered = np.zeros(phi.shape, dtype=bool)
-        part = covered[within]
-        np.less_equal(phi[within], 0.0, out=part)
-        part &= ~solid[within]
-        window = covered_window(part, pad, within, phi.shape)
+        window = covered_window((phi[within] <= 0.0) & ~solid[within], pad, within, phi.shape)
         self.empty = window is None
+        self.mats = 0
         if window is None:
             return
-        (self.j0, self.j1), (self.i0, self.i1) = ((s.start, s.stop) for s in window)
+        self.window = window
         # One ring more, outside everything: a link to it is a zero-flux grid edge.
-        cov = np.pad(covered[window], 1)
+        self.phi = np.pad(phi[window], 1, constant_values=1.0)
+        self.shape = self.phi.shape
         sol = np.pad(solid[window], 1)
-        self.shape = cov.shape
-        self.width = cov.shape[1]
-        out = np.ones(cov.shape, dtype=bool)
-        out[1:-1, 1:-1] = False
-        self.cov, self.sol = cov, sol
-        self.water = ~(cov | sol | out)
+        cov = (self.phi <= 0.0) & ~sol
         labels, count = ndimage.label(cov)
-        self.mat = touching_land(labels, count, sol)[labels]
-        self.labels = labels
-        self.count = count
-
-    def window(self) -> tuple[slice, slice]:
-        return slice(self.j0, self.j1), slice(self.i0, self.i1)
+        self.kind = np.empty(self.shape, dtype=np.int8)
+        self.act = np.empty(self.shape, dtype=np.bool_)
+        self.mats, self.finite = classify(cov, sol, labels, count, self.phi, self.kind,
+                                          self.act)
 
 
 def mat_mask(phi: np.ndarray, solid: np.ndarray) -> np.ndarray:
@@ -214,8 +209,8 @@ def mat_mask(phi: np.ndarray, solid: np.ndarray) -> np.ndarray:
     phi, solid, *_ = _check(phi, solid, zeros, zeros, 1.0, 1.0, 0)
     result = np.zeros(phi.shape, dtype=bool)
     box = _Box(phi, solid, 1)
-    if not box.empty:
-        result[box.window()] = box.mat[1:-1, 1:-1]
+    if box.mats:
+        result[box.window] = box.kind[1:-1, 1:-1] == MAT
     return result
 
 
@@ -266,7 +261,6 @@ class Congestion:
         dy: float,
         extend: int = 3,
         within: tuple[slice, slice] | None = None,
-        out: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> tuple[np.ndarray, np.ndarray, CongestionStats]:
         """Return the drift corrected for congestion against land.
 
@@ -287,9 +281,6 @@ class Congestion:
             Rows and columns that hold every covered point, so that only they are
             searched for patches (a simulation's band widened to the covered points on
             the grid's open edges: ``solver._simulation._tiles_window``).
-        out : (numpy.ndarray, numpy.ndarray), optional
-            Arrays (ny, nx) to write ``ux_new, uy_new`` into (and return) instead of new
-            ones.
 
         Returns
         -------
@@ -310,44 +301,65 @@ class Congestion:
             A ValueError naming the argument when a shape, spacing or ``extend`` is bad,
             or when phi is not finite next to a patch.
         """
+        window, gx, gy, stats = self.correction(phi, solid, ux, uy, dx, dy, extend, within)
+        ux_new = np.array(ux, dtype=float)
+        uy_new = np.array(uy, dtype=float)
+        if window is not None:
+            ux_new[window] -= gx
+            uy_new[window] -= gy
+        return ux_new, uy_new, stats
+
+    def correction(
+        self,
+        phi: np.ndarray,
+        solid: np.ndarray,
+        ux: np.ndarray,
+        uy: np.ndarray,
+        dx: float,
+        dy: float,
+        extend: int = 3,
+        within: tuple[slice, slice] | None = None,
+    ) -> tuple[tuple[slice, slice] | None, np.ndarray, np.ndarray, CongestionStats]:
+        """Return the pressure gradient that :meth:`project` takes off the drift.
+
+        The arguments are :meth:`project`'s; only the box around the covered points is
+        worked on, and only it is returned.
+
+        Returns
+        -------
+        window : (slice, slice) or None
+            The rows and columns of the box; None when no patch touches land.
+        gx, gy : numpy.ndarray
+            ``grad p`` on the window (0 off the mats and their extension), so that the
+            projected drift is ``U[window] - (gx, gy)`` there and ``U`` elsewhere.
+        stats : CongestionStats
+            Sizes, rounds, iterations, the largest pressure and timings.
+        """
         t_start = time.perf_counter()
         phi, solid, ux, uy, dx, dy, extend_cells = _check(phi, solid, ux, uy, dx, dy, extend)
         box = _Box(phi, solid, extend_cells + 1, within)
-        if box.empty or not box.mat.any():
+        if not box.mats:
             self._pressure = (phi.shape, (slice(0, 0), slice(0, 0)), np.zeros((0, 0)))
-            if out is None:
-                return ux.copy(), uy.copy(), CongestionStats()
-            out[0][...] = ux
-            out[1][...] = uy
-            return out[0], out[1], CongestionStats()
-        window = box.window()
-        phib = np.pad(phi[window], 1, constant_values=1.0)
+            return None, np.zeros((0, 0)), np.zeros((0, 0)), CongestionStats()
+        if not box.finite:
+            raise SolverError("phi must be finite on and next to the patches")
+        window, kind, act = box.window, box.kind, box.act
         uxb = np.pad(ux[window], 1)
         uyb = np.pad(uy[window], 1)
-        mat, water = box.mat, box.water
-        kind = np.zeros(box.shape, dtype=np.int8)
-        kind[box.sol] = LAND
-        kind[water] = WATER
-        kind[mat] = MAT
-        if not np.isfinite(phib[_near(mat) & (mat | water)]).all():
-            raise SolverError("phi must be finite on and next to the patches")
         # Mats with no free-front link: singular, u = 0 there.
-        has_front = np.zeros(box.count + 1, dtype=bool)
-        has_front[box.labels[mat & _near(water)]] = True
-        singular = mat & ~has_front[box.labels]
+        singular = (kind == MAT) & ~act
         if (phi.shape, dx, dy) != self._key:
             self._key = (phi.shape, dx, dy)
             self._pressure = None
         p = self._first_guess(window, box.shape)
 
-        act = mat & ~singular
         diag, wx, wy, rhs = (np.empty(box.shape) for _ in range(4))
         rounds = iters = 0
         t_setup = time.perf_counter() - t_start
         t_solve = 0.0
         while act.any() and rounds < self.max_rounds:
             t0 = time.perf_counter()
-            assemble(kind, act, phib, uxb, uyb, dx, dy, diag, wx, wy, rhs)
+            assemble(kind, act, box.phi, uxb, uyb, dx, dy, diag, wx, wy, rhs)
             t_setup += time.perf_counter() - t0
             rounds += 1
             p[~act] = 0.0
@@ -369,26 +381,12 @@ class Congestion:
             act &= ~negative
         p[~act] = 0.0
         gx, gy = np.empty(box.shape), np.empty(box.shape)
-        gradient(kind, act, singular, p, phib, uxb, uyb, dx, dy, gx, gy)
-
-        # Extension into uncovered water.
-        known = mat.view(np.uint8).copy()
-        extend_into_water(gx, gy, kind, known, extend_cells)
+        gradient(kind, act, singular, p, box.phi, uxb, uyb, dx, dy, gx, gy)
+        extend_into_water(gx, gy, kind, extend_cells)
         inner = (slice(1, -1), slice(1, -1))
-        kn = known[inner].view(bool)
-        if out is None:
-            out = (ux.copy(), uy.copy())
-        else:
-            out[0][...] = ux
-            out[1][...] = uy
-        ux_new, uy_new = out
-        view = ux_new[window]
-        view[kn] -= gx[inner][kn]
-        view = uy_new[window]
-        view[kn] -= gy[inner][kn]
         self._pressure = (phi.shape, window, p[inner].copy())
         stats = CongestionStats(
-            mat_points=int(np.count_nonzero(mat)),
+            mat_points=box.mats,
             unknowns=int(act.sum()),
             rounds=rounds,
             iterations=iters,
@@ -396,7 +394,7 @@ class Congestion:
             setup_s=t_setup,
             solve_s=t_solve,
         )
-        return ux_new, uy_new, stats
+        return window, gx[inner], gy[inner], stats
 
     def _first_guess(self, window: tuple[slice, slice], shape: tuple[int, int]) -> np.ndarray:
         """Return the last pressure on this call's box (0 where it had none)."""
@@ -411,19 +409,3 @@ class Congestion:
                   1 + i0 - window[1].start: 1 + i1 - window[1].start] = values[
                 j0 - ys.start: j1 - ys.start, i0 - xs.start: i1 - xs.start]
         return guess
-
-
-def _shift(a: np.ndarray, dj: int, di: int) -> np.ndarray:
-    """Return the value at each point's neighbour (j + dj, i + di).
-
-    The ring wraps: it is never a mat point, so no mat point reads a wrapped value.
-    """
-    return np.roll(a, (-dj, -di), axis=(0, 1))
-
-
-def _near(mask: np.ndarray) -> np.ndarray:
-    """``mask`` and its 4-neighbours."""
-    out = mask.copy()
-    for dj, di in ((0, 1), (0, -1), (1, 0), (-1, 0)):
-        out |= _shift(mask, -dj, -di)
-    return out

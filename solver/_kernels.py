@@ -92,10 +92,13 @@ def _drift_at(dux, duy, uniform, j, i):
 
 
 @njit(cache=True, parallel=PARALLEL)
-def drift_velocity(layer, tiles, solid_tiles, dux, duy, d_uniform, unilateral, ux, uy):
+def drift_velocity(layer, tiles, solid_tiles, dux, duy, d_uniform, less, unilateral, ux, uy):
     """Write the drift with the paper's solid walls (equations 6-8) to (``ux``, ``uy``).
 
-    Water points take the drift; interior solid points the solid's velocity (zero);
+    Water points take the drift, less ``less = (j0, i0, gx, gy)``: the correction
+    (gx, gy) on the window whose first row and column are (j0, i0) (the congestion's
+    pressure gradient; empty arrays for none). Interior solid points take the solid's
+    velocity (zero);
     boundary solid points mirror the wall-normal component of their water neighbour, so
     that it vanishes on the wall face between them, and keep the tangential one (slip).
     With ``unilateral``, only a normal component towards the land is mirrored: one away
@@ -103,6 +106,8 @@ def drift_velocity(layer, tiles, solid_tiles, dux, duy, d_uniform, unilateral, u
     into the solid, but nothing holds on to it either).
     """
     ny, nx = layer.shape
+    cj0, ci0, gx, gy = less
+    cny, cnx = gx.shape
     for t in prange(tiles.shape[0]):
         j0, j1, i0, i1 = _bounds(tiles, t, ny, nx)
         for j in range(j0, j1):
@@ -112,6 +117,10 @@ def drift_velocity(layer, tiles, solid_tiles, dux, duy, d_uniform, unilateral, u
                     uy[j, i] = 0.0
                 else:
                     ux[j, i], uy[j, i] = _drift_at(dux, duy, d_uniform, j, i)
+                    cj, ci = j - cj0, i - ci0
+                    if 0 <= cj < cny and 0 <= ci < cnx:
+                        ux[j, i] -= gx[cj, ci]
+                        uy[j, i] -= gy[cj, ci]
     walls(layer, tiles, solid_tiles, unilateral, ux, uy)
 
 

@@ -14,11 +14,69 @@ from numba import njit, prange
 
 from ._kernels import PARALLEL
 
-__all__ = ["LAND", "MAT", "THETA_MIN", "WATER", "assemble", "extend_into_water", "gradient"]
+__all__ = [
+    "LAND", "MAT", "THETA_MIN", "WATER", "assemble", "classify", "extend_into_water", "gradient"
+]
 
 MAT, WATER, LAND = 1, 2, 3
 #: Smallest fraction of a link at which the free front is placed (ghost fluid).
 THETA_MIN = 1e-2
+
+
+_FOUR = ((0, 1), (0, -1), (1, 0), (-1, 0))
+
+
+@njit(cache=True)
+def classify(cov, sol, labels, count, phi, kind, act):
+    """Class the box's points and find the mats; return their points' count and a check.
+
+    ``cov``, ``sol`` (bool) and ``labels`` (the 4-connected patches of ``cov``, 1 ..
+    ``count``) carry a ring of 0 around the box. Writes ``kind`` (:data:`MAT` on the
+    points of patches with a land 4-neighbour, :data:`WATER` on uncovered water,
+    :data:`LAND`, 0 on the ring and on free patches) and ``act`` (the mat points of
+    patches that also have a free front, a water 4-neighbour: a mat without one, a whole
+    basin covered, has no unique pressure). Returns the number of mat points and
+    whether ``phi`` is finite on the mat points and the water points next to them.
+    """
+    ny, nx = kind.shape
+    touches = np.zeros(count + 1, dtype=np.bool_)
+    front = np.zeros(count + 1, dtype=np.bool_)
+    for j in range(ny):
+        for i in range(nx):
+            kind[j, i] = 0
+            act[j, i] = False
+            if sol[j, i]:
+                kind[j, i] = LAND
+            elif not cov[j, i] and 0 < j < ny - 1 and 0 < i < nx - 1:
+                kind[j, i] = WATER
+    for j in range(1, ny - 1):
+        for i in range(1, nx - 1):
+            k = labels[j, i]
+            if k == 0 or touches[k]:
+                continue
+            for dj, di in _FOUR:
+                if sol[j + dj, i + di]:
+                    touches[k] = True
+    finite = True
+    mats = 0
+    for j in range(1, ny - 1):
+        for i in range(1, nx - 1):
+            k = labels[j, i]
+            if k == 0 or not touches[k]:
+                continue
+            kind[j, i] = MAT
+            mats += 1
+            if not np.isfinite(phi[j, i]):
+                finite = False
+            for dj, di in _FOUR:
+                if kind[j + dj, i + di] == WATER:
+                    front[k] = True
+                    if not np.isfinite(phi[j + dj, i + di]):
+                        finite = False
+    for j in range(1, ny - 1):
+        for i in range(1, nx - 1):
+            act[j, i] = kind[j, i] == MAT and front[labels[j, i]]
+    return mats, finite
 
 
 @njit(cache=True)
@@ -101,25 +159,26 @@ def gradient(kind, act, singular, p, phi, ux, uy, dx, dy, gx, gy):
                     gy[j, i] += 0.5 * face
 
 
-@njit(cache=True)
-def extend_into_water(gx, gy, kind, known, layers):
-    """Extend gx, gy from the ``known`` points into uncovered water, layer by layer.
+@njit(cache=True, parallel=PARALLEL)
+def extend_into_water(gx, gy, kind, layers):
+    """Extend gx, gy from the mat points into uncovered water, layer by layer.
 
-    A water point with known 4-neighbours (known before this layer) takes their mean;
-    ``layers`` times. ``known`` (uint8: 1 known) is updated; the ring is never water.
+    A water point with 4-neighbours of earlier layers (the mat is layer 0) takes their
+    mean; ``layers`` times. Other points are left as they are. A layer's rows run in
+    parallel: a point reads only its neighbours of earlier layers, which no one writes.
     """
     ny, nx = kind.shape
-    level = np.where(known > 0, 0, -1)
+    level = np.where(kind == MAT, 0, -1)
     for layer in range(1, layers + 1):
-        added = False
-        for j in range(1, ny - 1):
+        added = 0
+        for j in prange(1, ny - 1):
             for i in range(1, nx - 1):
                 if kind[j, i] != WATER or level[j, i] >= 0:
                     continue
                 count = 0
                 sx = 0.0
                 sy = 0.0
-                for dj, di in ((0, 1), (0, -1), (1, 0), (-1, 0)):
+                for dj, di in _FOUR:
                     lv = level[j + dj, i + di]
                     if 0 <= lv < layer:
                         count += 1
@@ -129,10 +188,6 @@ def extend_into_water(gx, gy, kind, known, layers):
                     gx[j, i] = sx / count
                     gy[j, i] = sy / count
                     level[j, i] = layer
-                    added = True
-        if not added:
+                    added += 1
+        if added == 0:
             break
-    for j in range(ny):
-        for i in range(nx):
-            if level[j, i] >= 0:
-                known[j, i] = 1

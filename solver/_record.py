@@ -17,10 +17,13 @@ around the patches.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
+from numba import njit, prange
 from scipy import ndimage
 
 from ._congestion import covered_window, part_of, touching_land
+from ._kernels import PARALLEL
 from ._reinit import label_areas
 
 __all__ = ["AreaRecord"]
@@ -186,25 +189,62 @@ class AreaRecord:
         has_parent = np.bincount(child, minlength=n + 1) > 0
         expected[has_parent] = inherited[has_parent]
         self._expected = expected
-        p = phi[window]
-        water = ~self.solid[window]
         mat = touching_land(labels, n, self.solid[window])
         miss = np.where(mat, expected - area, 0.0)
         miss[np.abs(miss) <= 1e-6 * expected] = 0.0  # rounding, not a loss or a gain
         if not miss.any():
             return 0.0
         dx, dy = self.spacing
-        h = np.sqrt(dx * dy)
-        near = ndimage.maximum_filter(labels, size=3)
-        # Points that move the front: in the ramp |phi| < h/2, not held at the shore.
-        free = water & (p > self.water_distance[window] + 1e-6 * h)
-        ramp = free & (np.abs(p) < 0.5 * h)
-        slope = np.bincount(near[ramp], minlength=n + 1) * (dx * dy) / h  # d area / d shift
-        shift = np.where(slope > 0, miss / np.maximum(slope, 1e-300), 0.0)
-        shift = np.clip(shift, -self.cap, self.cap)
-        shift[0] = 0.0
-        move = free & (shift[near] != 0) & (p < 0.5 * h + self.cap)
-        p[move] = np.clip(p[move] - shift[near[move]], -self.width, self.width)
-        given = float(np.sum(shift * slope))
+        given = _move_fronts(phi[window], labels, self.solid[window],
+                             self.water_distance[window], miss, np.sqrt(dx * dy), dx * dy,
+                             self.cap, self.width, min(numba.get_num_threads(), labels.shape[0]))
         self.restored += given
         return given
+
+
+@njit(cache=True)
+def _largest_label(labels, j, i):
+    """The largest label among (j, i) and its 8 neighbours (the 3 x 3 maximum filter)."""
+    ny, nx = labels.shape
+    best = 0
+    for jj in range(max(j - 1, 0), min(j + 2, ny)):
+        for ii in range(max(i - 1, 0), min(i + 2, nx)):
+            best = max(best, labels[jj, ii])
+    return best
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _move_fronts(phi, labels, solid, water_distance, miss, h, cell, cap, width, chunks):
+    """Move each labelled patch's free front out by what it misses; return the area given.
+
+    A point moves the front when it is free (water above its shore clamp) and in the
+    ramp ``|phi| < h/2``; a patch gains ``cell / h`` per such point and metre of shift
+    (the slope of its area), so its shift is ``miss / slope`` within ``cap``. Every free
+    point of the patch (its 3 x 3 neighbourhood's largest label) below ``h/2 + cap`` is
+    lowered by the shift, within the band's clamp ``width``. The first pass runs in
+    ``chunks`` of rows, each counting on its own.
+    """
+    ny, nx = phi.shape
+    n = miss.size
+    counts = np.zeros((chunks, n))
+    for c in prange(chunks):
+        for j in range(c * ny // chunks, (c + 1) * ny // chunks):
+            for i in range(nx):
+                p = phi[j, i]
+                if abs(p) < 0.5 * h and not solid[j, i] and p > water_distance[j, i] + 1e-6 * h:
+                    counts[c, _largest_label(labels, j, i)] += 1.0
+    shift = np.zeros(n)
+    given = 0.0
+    for k in range(1, n):
+        slope = counts[:, k].sum() * cell / h
+        if slope > 0.0:
+            shift[k] = min(max(miss[k] / slope, -cap), cap)
+            given += shift[k] * slope
+    for j in prange(ny):
+        for i in range(nx):
+            p = phi[j, i]
+            if p < 0.5 * h + cap and not solid[j, i] and p > water_distance[j, i] + 1e-6 * h:
+                s = shift[_largest_label(labels, j, i)]
+                if s != 0.0:
+                    phi[j, i] = min(max(p - s, -width), width)
+    return given

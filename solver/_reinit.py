@@ -10,10 +10,11 @@ crossed cells only, so its cost follows the front, not the grid.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from numba import njit, prange
 
-from ._kernels import TILE
+from ._kernels import PARALLEL, TILE
 
 __all__ = ["reinit_tiles", "covered_area", "label_areas"]
 
@@ -209,17 +210,22 @@ def covered_area(phi, dx, dy):
     return total * dx * dy
 
 
-@njit(cache=True, parallel=True)
-def _quad_labels(phi, labels, area, owner):
+@njit(cache=True, parallel=PARALLEL)
+def _label_areas(phi, labels, out):
+    """Add each quad's covered fraction to ``out[chunk, label]`` (rows in chunks)."""
     ny, nx = phi.shape
-    for j in prange(ny - 1):
+    chunks = out.shape[0]
+    for c in prange(chunks):
         px = np.empty(8)
         py = np.empty(8)
-        for i in range(nx - 1):
-            area[j, i] = _quad_area(phi[j, i], phi[j, i + 1], phi[j + 1, i + 1],
-                                    phi[j + 1, i], px, py)
-            owner[j, i] = max(labels[j, i], labels[j, i + 1], labels[j + 1, i + 1],
-                              labels[j + 1, i])
+        for j in range(c * (ny - 1) // chunks, (c + 1) * (ny - 1) // chunks):
+            for i in range(nx - 1):
+                a = _quad_area(phi[j, i], phi[j, i + 1], phi[j + 1, i + 1], phi[j + 1, i],
+                               px, py)
+                if a > 0.0:
+                    owner = max(labels[j, i], labels[j, i + 1], labels[j + 1, i + 1],
+                                labels[j + 1, i])
+                    out[c, owner] += a
 
 
 def label_areas(phi, labels, n, dx, dy):
@@ -232,7 +238,6 @@ def label_areas(phi, labels, n, dx, dy):
     ny, nx = phi.shape
     if ny < 2 or nx < 2:
         return np.zeros(n + 1)
-    area = np.empty((ny - 1, nx - 1))
-    owner = np.empty((ny - 1, nx - 1), dtype=labels.dtype)
-    _quad_labels(phi, labels, area, owner)
-    return np.bincount(owner.ravel(), weights=area.ravel(), minlength=n + 1) * (dx * dy)
+    out = np.zeros((min(numba.get_num_threads(), ny - 1), n + 1))
+    _label_areas(phi, labels, out)
+    return out.sum(axis=0) * (dx * dy)

@@ -58,6 +58,8 @@ RESTORE_CELLS = 0.25
 #: growth against the shore moves by 3.6 % between Courant numbers 0.9 and 0.25, 0.9 %
 #: between 0.25 and 0.12 (examples/taihu_wind_station.toml, docs/model.md).
 MAT_CFL = 0.25
+#: ``drift_velocity``'s correction when no mat is projected: none.
+_NO_CORRECTION = (0, 0, np.zeros((0, 0)), np.zeros((0, 0)))
 
 Drift = tuple[float, float] | tuple[np.ndarray, np.ndarray] | Callable[[float], tuple]
 
@@ -224,7 +226,6 @@ class Simulation:
             np.clip(domain.water_distance, -self.width, self.width), dtype=self.dtype
         )
         self._congestion = None
-        self._projected: tuple[np.ndarray, np.ndarray] | None = None
         self._record = None
         if walls == "congestion" and domain.solid.any():
             self._congestion = Congestion()
@@ -410,14 +411,16 @@ class Simulation:
             moving = drift.moving
             strang = moving and (mats or not (drift.uniform and self._g_uniform))
             self._grow(tiles, 0.5 * dt if strang else dt)
-            ux, uy, uniform = drift.ux, drift.uy, drift.uniform
+            less = _NO_CORRECTION
             if mats:
                 if record is not None:
-                    record.after_growth(phi, None if uniform else self._full(drift), dt)
-                ux, uy = self._project(drift, _tiles_window(tiles, phi, self.domain.solid))
-                uniform = False
-            _kernels.drift_velocity(layer, tiles, self._solid_tiles, ux, uy, uniform,
-                                    self.walls == "congestion", self._ux, self._uy)
+                    record.after_growth(phi, None if drift.uniform else self._full(drift), dt)
+                less = self._correction(drift, _tiles_window(tiles, phi, self.domain.solid))
+            _kernels.drift_velocity(layer, tiles, self._solid_tiles, drift.ux, drift.uy,
+                                    drift.uniform, less, self.walls == "congestion",
+                                    self._ux, self._uy)
+            # A projected drift is no longer uniform (its midpoints must be looked up).
+            uniform = drift.uniform and less is _NO_CORRECTION
             if moving:
                 cubic = self.scheme == "cubic"
                 if cubic:
@@ -491,18 +494,17 @@ class Simulation:
         shape = self.domain.shape
         return np.broadcast_to(drift.ux, shape), np.broadcast_to(drift.uy, shape)
 
-    def _project(self, drift: _DriftField, within: tuple[slice, slice]
-                 ) -> tuple[np.ndarray, np.ndarray]:
-        """Return the drift with the congestion projection on the mats touching land."""
+    def _correction(self, drift: _DriftField, within: tuple[slice, slice]
+                    ) -> tuple[int, int, np.ndarray, np.ndarray]:
+        """Return the mats' congestion correction as ``drift_velocity`` takes it."""
         assert self._congestion is not None
         ux, uy = self._full(drift)
         dx, dy = self.domain.spacing
-        if self._projected is None:  # kept: a fresh 8 MB array a step costs page faults
-            self._projected = (np.empty(self.domain.shape), np.empty(self.domain.shape))
-        ux, uy, _ = self._congestion.project(self.phi, self.domain.solid, ux, uy, dx, dy,
-                                             within=within, out=self._projected)
-        return (np.ascontiguousarray(ux, dtype=self.dtype),
-                np.ascontiguousarray(uy, dtype=self.dtype))
+        window, gx, gy, _ = self._congestion.correction(self.phi, self.domain.solid, ux, uy,
+                                                        dx, dy, within=within)
+        if window is None:
+            return _NO_CORRECTION
+        return window[0].start, window[1].start, gx, gy
 
     def _reinit(self, tiles: np.ndarray, keep: float) -> None:
         """Redistance phi on ``tiles``, keeping the values within ``keep`` of the front."""

@@ -207,9 +207,10 @@ def test_the_last_pressure_as_first_guess_gives_the_fresh_answer_after_a_small_m
         np.testing.assert_allclose(c.pressure, fresh.pressure, rtol=0, atol=1e-6 * stats.max_p)
 
 
-def test_a_window_hint_and_kept_output_arrays_give_the_plain_answer():
+def test_a_window_hint_gives_the_plain_answer_and_the_correction_is_its_difference():
     # within: the tight rows and columns of the covered points (no padding: the box's
-    # own padding must reach past them); out: arrays holding garbage, written whole.
+    # own padding must reach past them). correction: what project takes off U, on the
+    # window only.
     phi, solid = _rectangle()
     ux, uy = _uniform(phi.shape, U0, 0.3 * U0)
     u0, v0, _ = Congestion().project(phi, solid, ux, uy, H, H)
@@ -217,9 +218,17 @@ def test_a_window_hint_and_kept_output_arrays_give_the_plain_answer():
     cols = np.flatnonzero((phi <= 0).any(axis=0))
     within = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))
     for field in (phi, np.full(phi.shape, 5 * H)):  # a mat, and nothing covered
-        out = (np.full(phi.shape, np.nan), np.full(phi.shape, np.nan))
-        u, v, _ = Congestion().project(field, solid, ux, uy, H, H, within=within, out=out)
-        assert u is out[0] and v is out[1]
+        u, v, _ = Congestion().project(field, solid, ux, uy, H, H, within=within)
         expected = (u0, v0) if field is phi else (ux, uy)
         np.testing.assert_array_equal(u, expected[0])
         np.testing.assert_array_equal(v, expected[1])
+        window, gx, gy, _ = Congestion().correction(field, solid, ux, uy, H, H, within=within)
+        if field is phi:
+            u, v = ux.copy(), uy.copy()
+            u[window] -= gx
+            v[window] -= gy
+            np.testing.assert_array_equal(u, u0)
+            np.testing.assert_array_equal(v, v0)
+            assert gx.shape == phi[window].shape
+        else:
+            assert window is None

@@ -47,87 +47,94 @@ OVERCORRECT = 1.8
 SERIAL_BELOW = 16384
 
 
+# The row kernels index rows through views (``x[row:row + nx]``): with flat indices
+# such as ``p - nx`` numba cannot rule out a negative index, and its wraparound test on
+# every access made them four times slower.
+
+
 @njit(cache=True)
-def _sweep_row(o, nx, j, x, b, diag, wx, wy, act, colour):
+def _sweep_row(o, nx, j, x, b, inv, wx, wy, tmp, colour):
+    """Gauss-Seidel on row j's points of one colour (``inv``: 1 / diag, 0 if inactive).
+
+    The whole row is computed into ``tmp`` (a loop the compiler vectorises), then its
+    points of the colour are copied: a stride-2 loop of the update ran 1.7 times longer.
+    A point of one colour reads only the other colour, so the row's old values serve.
+    """
     row = o + j * nx
+    xc, xn, xs = x[row: row + nx], x[row + nx: row + 2 * nx], x[row - nx: row]
+    bc, ic, tc = b[row: row + nx], inv[row: row + nx], tmp[row: row + nx]
+    wxc, wyc, wys = wx[row: row + nx], wy[row: row + nx], wy[row - nx: row]
+    for i in range(1, nx - 1):
+        tc[i] = (
+            bc[i] + wxc[i] * xc[i + 1] + wxc[i - 1] * xc[i - 1]
+            + wyc[i] * xn[i] + wys[i] * xs[i]
+        ) * ic[i]
     for i in range(1 + (j + 1 + colour) % 2, nx - 1, 2):
-        p = row + i
-        if act[p]:
-            x[p] = (
-                b[p]
-                + wx[p] * x[p + 1]
-                + wx[p - 1] * x[p - 1]
-                + wy[p] * x[p + nx]
-                + wy[p - nx] * x[p - nx]
-            ) / diag[p]
+        xc[i] = tc[i]
 
 
 @njit(cache=True)
-def _residual_row(o, nx, j, x, b, diag, wx, wy, act, r):
+def _apply_row(o, nx, j, x, diag, wx, wy, out):
+    """``out = A x`` on row j (0 on inactive points: their diagonal and links are 0)."""
     row = o + j * nx
+    xc, xn, xs = x[row: row + nx], x[row + nx: row + 2 * nx], x[row - nx: row]
+    dc, oc = diag[row: row + nx], out[row: row + nx]
+    wxc, wyc, wys = wx[row: row + nx], wy[row: row + nx], wy[row - nx: row]
     for i in range(1, nx - 1):
-        p = row + i
-        if act[p]:
-            r[p] = b[p] - (
-                diag[p] * x[p]
-                - wx[p] * x[p + 1]
-                - wx[p - 1] * x[p - 1]
-                - wy[p] * x[p + nx]
-                - wy[p - nx] * x[p - nx]
-            )
-        else:
-            r[p] = 0.0
+        oc[i] = (
+            dc[i] * xc[i] - wxc[i] * xc[i + 1] - wxc[i - 1] * xc[i - 1]
+            - wyc[i] * xn[i] - wys[i] * xs[i]
+        )
 
 
 @njit(cache=True)
-def _apply_row(o, nx, j, x, diag, wx, wy, act, out):
+def _residual_row(o, nx, j, x, b, diag, wx, wy, r):
+    """``r = b - A x`` on row j (0 on inactive points, where ``b`` is 0)."""
+    _apply_row(o, nx, j, x, diag, wx, wy, r)
     row = o + j * nx
+    bc, rc = b[row: row + nx], r[row: row + nx]
     for i in range(1, nx - 1):
-        p = row + i
-        if act[p]:
-            out[p] = (
-                diag[p] * x[p]
-                - wx[p] * x[p + 1]
-                - wx[p - 1] * x[p - 1]
-                - wy[p] * x[p + nx]
-                - wy[p - nx] * x[p - nx]
-            )
+        rc[i] = bc[i] - rc[i]
 
 
 @njit(cache=True)
 def _restrict_row(o, nx, oc, cnx, jc, r, bc):
     """Coarse row jc: the sums of fine rows 2jc-1, 2jc over columns 2ic-1, 2ic."""
     f = o + (2 * jc - 1) * nx
+    r0, r1 = r[f: f + nx], r[f + nx: f + 2 * nx]
+    c = bc[oc + jc * cnx: oc + (jc + 1) * cnx]
     for ic in range(1, cnx - 1):
-        p = f + 2 * ic - 1
-        bc[oc + jc * cnx + ic] = r[p] + r[p + 1] + r[p + nx] + r[p + nx + 1]
+        i = 2 * ic - 1
+        c[ic] = r0[i] + r0[i + 1] + r1[i] + r1[i + 1]
 
 
 @njit(cache=True)
-def _prolong_row(o, nx, oc, cnx, j, xc, act, scale, x):
+def _prolong_row(o, nx, oc, cnx, j, xc, inv, scale, x):
+    """Add the scaled coarse values to row j's active points (``inv`` nonzero)."""
     row = o + j * nx
     crow = oc + ((j + 1) // 2) * cnx
+    xr, ir, cr = x[row: row + nx], inv[row: row + nx], xc[crow: crow + cnx]
     for i in range(1, nx - 1):
-        if act[row + i]:
-            x[row + i] += scale * xc[crow + (i + 1) // 2]
+        if ir[i] != 0.0:
+            xr[i] += scale * cr[(i + 1) // 2]
 
 
 @njit(cache=True, parallel=PARALLEL)
-def _sweep_par(o, ny, nx, x, b, diag, wx, wy, act, colour):
+def _sweep_par(o, ny, nx, x, b, inv, wx, wy, tmp, colour):
     for j in prange(1, ny - 1):
-        _sweep_row(o, nx, j, x, b, diag, wx, wy, act, colour)
+        _sweep_row(o, nx, j, x, b, inv, wx, wy, tmp, colour)
 
 
 @njit(cache=True, parallel=PARALLEL)
-def _residual_par(o, ny, nx, x, b, diag, wx, wy, act, r):
+def _residual_par(o, ny, nx, x, b, diag, wx, wy, r):
     for j in prange(1, ny - 1):
-        _residual_row(o, nx, j, x, b, diag, wx, wy, act, r)
+        _residual_row(o, nx, j, x, b, diag, wx, wy, r)
 
 
 @njit(cache=True, parallel=PARALLEL)
-def _apply_par(ny, nx, x, diag, wx, wy, act, out):
+def _apply_par(ny, nx, x, diag, wx, wy, out):
     for j in prange(1, ny - 1):
-        _apply_row(0, nx, j, x, diag, wx, wy, act, out)
+        _apply_row(0, nx, j, x, diag, wx, wy, out)
 
 
 @njit(cache=True, parallel=PARALLEL)
@@ -137,38 +144,38 @@ def _restrict_par(o, nx, oc, cny, cnx, r, bc):
 
 
 @njit(cache=True, parallel=PARALLEL)
-def _prolong_par(o, ny, nx, oc, cnx, xc, act, scale, x):
+def _prolong_par(o, ny, nx, oc, cnx, xc, inv, scale, x):
     for j in prange(1, ny - 1):
-        _prolong_row(o, nx, oc, cnx, j, xc, act, scale, x)
+        _prolong_row(o, nx, oc, cnx, j, xc, inv, scale, x)
 
 
 @njit(cache=True)
-def _smooth(meta, k, x, b, diag, wx, wy, act, first):
+def _smooth(meta, k, x, b, inv, wx, wy, tmp, first):
     """Red-black Gauss-Seidel on level k, starting with colour ``first``."""
     o, ny, nx = meta[k, 0], meta[k, 1], meta[k, 2]
     for colour in (first, 1 - first):
         if ny * nx >= SERIAL_BELOW:
-            _sweep_par(o, ny, nx, x, b, diag, wx, wy, act, colour)
+            _sweep_par(o, ny, nx, x, b, inv, wx, wy, tmp, colour)
         else:
             for j in range(1, ny - 1):
-                _sweep_row(o, nx, j, x, b, diag, wx, wy, act, colour)
+                _sweep_row(o, nx, j, x, b, inv, wx, wy, tmp, colour)
 
 
 @njit(cache=True)
-def _vcycle(meta, diag, wx, wy, act, x, b, r, chol, points, scale):
-    """One V-cycle from a zero guess: level 0's ``x`` from its ``b``."""
+def _vcycle(meta, diag, inv, wx, wy, x, b, r, chol, points, scale):
+    """One V-cycle from a zero guess: level 0's ``x`` from its ``b`` (``r``: scratch)."""
     levels = meta.shape[0]
     for k in range(levels - 1):
         o, ny, nx = meta[k, 0], meta[k, 1], meta[k, 2]
         oc, cny, cnx = meta[k + 1, 0], meta[k + 1, 1], meta[k + 1, 2]
         x[o : o + ny * nx] = 0.0
-        _smooth(meta, k, x, b, diag, wx, wy, act, 0)
+        _smooth(meta, k, x, b, inv, wx, wy, r, 0)
         if ny * nx >= SERIAL_BELOW:
-            _residual_par(o, ny, nx, x, b, diag, wx, wy, act, r)
+            _residual_par(o, ny, nx, x, b, diag, wx, wy, r)
             _restrict_par(o, nx, oc, cny, cnx, r, b)
         else:
             for j in range(1, ny - 1):
-                _residual_row(o, nx, j, x, b, diag, wx, wy, act, r)
+                _residual_row(o, nx, j, x, b, diag, wx, wy, r)
             for jc in range(1, cny - 1):
                 _restrict_row(o, nx, oc, cnx, jc, r, b)
     # The coarsest level, exactly: L L^T x = b.
@@ -190,11 +197,11 @@ def _vcycle(meta, diag, wx, wy, act, x, b, r, chol, points, scale):
         o, ny, nx = meta[k, 0], meta[k, 1], meta[k, 2]
         oc, cnx = meta[k + 1, 0], meta[k + 1, 2]
         if ny * nx >= SERIAL_BELOW:
-            _prolong_par(o, ny, nx, oc, cnx, x, act, scale, x)
+            _prolong_par(o, ny, nx, oc, cnx, x, inv, scale, x)
         else:
             for j in range(1, ny - 1):
-                _prolong_row(o, nx, oc, cnx, j, x, act, scale, x)
-        _smooth(meta, k, x, b, diag, wx, wy, act, 1)
+                _prolong_row(o, nx, oc, cnx, j, x, inv, scale, x)
+        _smooth(meta, k, x, b, inv, wx, wy, r, 1)
 
 
 @njit(cache=True, parallel=PARALLEL)
@@ -298,8 +305,10 @@ class Hierarchy:
         self._diag, self._wx, self._wy = np.zeros(total), np.zeros(total), np.zeros(total)
         self._act = np.zeros(total, dtype=np.bool_)
         n0 = sizes[0]
-        self._diag[:n0], self._wx[:n0], self._wy[:n0] = diag.ravel(), wx.ravel(), wy.ravel()
         self._act[:n0] = act.ravel()
+        # A zero diagonal off the unknowns lets the residual skip the mask there.
+        np.multiply(diag.ravel(), self._act[:n0], out=self._diag[:n0])
+        self._wx[:n0], self._wy[:n0] = wx.ravel(), wy.ravel()
         count = int(np.count_nonzero(act))
         levels = 1
         while count > COARSEST and levels < len(shapes):
@@ -322,6 +331,8 @@ class Hierarchy:
         o, (_, nx) = offsets[levels - 1], shapes[levels - 1]
         self._points = np.flatnonzero(self._act[o : o + sizes[levels - 1]])
         self._chol = _cholesky(o, nx, self._diag, self._wx, self._wy, self._points)
+        self._inv = np.zeros(total)  # 1 / diag on the unknowns: the smoother's factor
+        np.divide(1.0, self._diag, out=self._inv, where=self._act)
         self._x = np.zeros(total)
         self._b = np.zeros(total)
         self._r = np.zeros(total)
@@ -360,7 +371,7 @@ class Hierarchy:
             return np.zeros(self.shape), 0
         res = np.zeros(n)
         ad = np.zeros(n)
-        _residual_par(0, ny, nx, sol, rhs, *op, res)
+        _residual_par(0, ny, nx, sol, rhs, *op[:3], res)
         tol2 = rtol * rtol
         z = self._cycle(res)
         rz = _dot(res, z, n)
@@ -368,7 +379,7 @@ class Hierarchy:
             return sol.reshape(self.shape), 0
         d = z.copy()
         for k in range(1, maxiter + 1):
-            _apply_par(ny, nx, d, *op, ad)
+            _apply_par(ny, nx, d, *op[:3], ad)
             alpha = rz / _dot(d, ad, n)
             _update(sol, res, d, ad, alpha, n)
             z = self._cycle(res)
@@ -385,9 +396,9 @@ class Hierarchy:
         _vcycle(
             self._meta,
             self._diag,
+            self._inv,
             self._wx,
             self._wy,
-            self._act,
             self._x,
             self._b,
             self._r,

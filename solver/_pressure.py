@@ -96,13 +96,23 @@ def assemble(kind, act, phi, ux, uy, dx, dy, diag, wx, wy, rhs):
     Every output is written on every point (0 off the active ones).
     """
     ny, nx = kind.shape
-    for j in prange(ny):
+    ix2, iy2 = 1.0 / (dx * dx), 1.0 / (dy * dy)
+    diag[0] = wx[0] = wy[0] = rhs[0] = 0.0
+    diag[ny - 1] = wx[ny - 1] = wy[ny - 1] = rhs[ny - 1] = 0.0
+    for j in prange(1, ny - 1):
+        an, ac, a_s = act[j + 1], act[j], act[j - 1]
         for i in range(nx):
             diag[j, i] = 0.0
             wx[j, i] = 0.0
             wy[j, i] = 0.0
             rhs[j, i] = 0.0
-            if not act[j, i]:
+            if not ac[i]:
+                continue
+            if 0 < i < nx - 1 and ac[i - 1] and ac[i + 1] and an[i] and a_s[i]:
+                # inside the unknowns (the common case): the plain five-point stencil
+                diag[j, i] = 2.0 * (ix2 + iy2)
+                wx[j, i] = ix2
+                wy[j, i] = iy2
                 continue
             for dj, di, h, sign, axis in _links(dx, dy):
                 b = kind[j + dj, i + di]

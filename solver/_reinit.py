@@ -219,13 +219,23 @@ def _label_areas(phi, labels, out):
         px = np.empty(8)
         py = np.empty(8)
         for j in range(c * (ny - 1) // chunks, (c + 1) * (ny - 1) // chunks):
+            p0, p1, l0, l1 = phi[j], phi[j + 1], labels[j], labels[j + 1]
+            # A run of quads with one owner sums in a local (not through memory).
+            run, total = 0, 0.0
             for i in range(nx - 1):
-                a = _quad_area(phi[j, i], phi[j, i + 1], phi[j + 1, i + 1], phi[j + 1, i],
-                               px, py)
-                if a > 0.0:
-                    owner = max(labels[j, i], labels[j, i + 1], labels[j + 1, i + 1],
-                                labels[j + 1, i])
-                    out[c, owner] += a
+                a, b, d, e = p0[i], p0[i + 1], p1[i + 1], p1[i]
+                if a > 0.0 and b > 0.0 and d > 0.0 and e > 0.0:
+                    continue  # the common quads first: clear, or covered (area 1)
+                if a <= 0.0 and b <= 0.0 and d <= 0.0 and e <= 0.0:
+                    area = 1.0
+                else:
+                    area = _quad_area(a, b, d, e, px, py)
+                owner = max(l0[i], l0[i + 1], l1[i + 1], l1[i])
+                if owner != run:
+                    out[c, run] += total
+                    run, total = owner, 0.0
+                total += area
+            out[c, run] += total
 
 
 def label_areas(phi, labels, n, dx, dy):

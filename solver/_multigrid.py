@@ -132,12 +132,6 @@ def _residual_par(o, ny, nx, x, b, diag, wx, wy, r):
 
 
 @njit(cache=True, parallel=PARALLEL)
-def _apply_par(ny, nx, x, diag, wx, wy, out):
-    for j in prange(1, ny - 1):
-        _apply_row(0, nx, j, x, diag, wx, wy, out)
-
-
-@njit(cache=True, parallel=PARALLEL)
 def _restrict_par(o, nx, oc, cny, cnx, r, bc):
     for jc in prange(1, cny - 1):
         _restrict_row(o, nx, oc, cnx, jc, r, bc)
@@ -204,7 +198,9 @@ def _vcycle(meta, diag, inv, wx, wy, x, b, r, chol, points, scale):
         _smooth(meta, k, x, b, inv, wx, wy, r, 1)
 
 
-@njit(cache=True, parallel=PARALLEL)
+# CG's reductions may reassociate their sums: in order, each add waits on the last,
+# and a dot product of 100,000 points took 50 microseconds.
+@njit(cache=True, parallel=PARALLEL, fastmath={"reassoc"})
 def _dot(a, b, n):
     total = 0.0
     for p in prange(n):
@@ -212,11 +208,30 @@ def _dot(a, b, n):
     return total
 
 
-@njit(cache=True, parallel=PARALLEL)
-def _update(x, r, d, ad, alpha, n):
+@njit(cache=True, parallel=PARALLEL, fastmath={"reassoc"})
+def _apply_dot(ny, nx, x, diag, wx, wy, out):
+    """``out = A x``; returns ``x . out``."""
+    total = 0.0
+    for j in prange(1, ny - 1):
+        _apply_row(0, nx, j, x, diag, wx, wy, out)
+        row = j * nx
+        xc, oc = x[row: row + nx], out[row: row + nx]
+        part = 0.0
+        for i in range(1, nx - 1):
+            part += xc[i] * oc[i]
+        total += part
+    return total
+
+
+@njit(cache=True, parallel=PARALLEL, fastmath={"reassoc"})
+def _update(x, r, d, ad, alpha, rhs, n):
+    """CG's step: ``x += alpha d``, ``r -= alpha A d``; returns the new ``x . rhs``."""
+    total = 0.0
     for p in prange(n):
         x[p] += alpha * d[p]
         r[p] -= alpha * ad[p]
+        total += x[p] * rhs[p]
+    return total
 
 
 @njit(cache=True, parallel=PARALLEL)
@@ -364,14 +379,14 @@ class Hierarchy:
         """
         ny, nx = self.shape
         n = ny * nx
-        op = (self._diag, self._wx, self._wy, self._act)
+        op = (self._diag, self._wx, self._wy)
         sol = np.array(guess, dtype=float).ravel()
         rhs = np.ascontiguousarray(rhs, dtype=float).ravel()
         if not rhs.any():  # the energy test below needs a solution with some energy
             return np.zeros(self.shape), 0
         res = np.zeros(n)
         ad = np.zeros(n)
-        _residual_par(0, ny, nx, sol, rhs, *op[:3], res)
+        _residual_par(0, ny, nx, sol, rhs, *op, res)
         tol2 = rtol * rtol
         z = self._cycle(res)
         rz = _dot(res, z, n)
@@ -379,12 +394,11 @@ class Hierarchy:
             return sol.reshape(self.shape), 0
         d = z.copy()
         for k in range(1, maxiter + 1):
-            _apply_par(ny, nx, d, *op[:3], ad)
-            alpha = rz / _dot(d, ad, n)
-            _update(sol, res, d, ad, alpha, n)
+            alpha = rz / _apply_dot(ny, nx, d, *op, ad)
+            energy = _update(sol, res, d, ad, alpha, rhs, n)
             z = self._cycle(res)
             rz, rz_old = _dot(res, z, n), rz
-            if rz <= tol2 * abs(_dot(sol, rhs, n)):
+            if rz <= tol2 * abs(energy):
                 return sol.reshape(self.shape), k
             _direction(d, z, rz / rz_old, n)
         return sol.reshape(self.shape), -maxiter

@@ -142,11 +142,20 @@ def gradient(kind, act, singular, p, phi, ux, uy, dx, dy, gx, gy):
     of a freed point; a singular mat (no free front) gets ``U`` itself. 0 off the mat.
     """
     ny, nx = kind.shape
-    for j in prange(ny):
+    gx[0] = gy[0] = gx[ny - 1] = gy[ny - 1] = 0.0
+    for j in prange(1, ny - 1):
+        kn, kc, ks = kind[j + 1], kind[j], kind[j - 1]
+        pn, pc, ps = p[j + 1], p[j], p[j - 1]
         for i in range(nx):
             gx[j, i] = 0.0
             gy[j, i] = 0.0
-            if kind[j, i] != MAT:
+            if kc[i] != MAT:
+                continue
+            if (0 < i < nx - 1 and kc[i - 1] == MAT and kc[i + 1] == MAT and kn[i] == MAT
+                    and ks[i] == MAT and not singular[j, i]):
+                # inside the mat (the common case): central differences
+                gx[j, i] = (pc[i + 1] - pc[i - 1]) / (2.0 * dx)
+                gy[j, i] = (pn[i] - ps[i]) / (2.0 * dy)
                 continue
             if singular[j, i]:
                 gx[j, i] = ux[j, i]

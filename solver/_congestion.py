@@ -39,6 +39,7 @@ from scipy import ndimage
 from ._errors import SolverError
 from ._multigrid import Hierarchy
 from ._pressure import MAT, assemble, classify, extend_into_water, gradient
+from ._workspace import Workspace
 
 __all__ = [
     "Congestion", "CongestionStats", "covered_window", "mat_mask", "part_of", "touching_land"
@@ -158,13 +159,14 @@ class _Box:
     """The covered points' bounding box (padded, and a ring more), its points' kinds.
 
     ``kind`` and ``act`` are :func:`solver._pressure.classify`'s; ``phi`` is phi on the
-    box (1 on the ring).
+    box (1 on the ring). The arrays are ``workspace``'s.
     """
 
     def __init__(
         self, phi: np.ndarray, solid: np.ndarray, pad: int,
-        within: tuple[slice, slice] | None = None,
+        within: tuple[slice, slice] | None = None, workspace: Workspace | None = None,
     ) -> None:
+        ws = Workspace() if workspace is None else workspace
         within = part_of(within, phi.shape)
         window = covered_window((phi[within] <= 0.0) & ~solid[within], pad, within, phi.shape)
         self.empty = window is None
@@ -172,16 +174,28 @@ class _Box:
         if window is None:
             return
         self.window = window
+        ny, nx = phi[window].shape
+        self.shape = (ny + 2, nx + 2)
         # One ring more, outside everything: a link to it is a zero-flux grid edge.
-        self.phi = np.pad(phi[window], 1, constant_values=1.0)
-        self.shape = self.phi.shape
-        sol = np.pad(solid[window], 1)
-        cov = (self.phi <= 0.0) & ~sol
-        labels, count = ndimage.label(cov)
-        self.kind = np.empty(self.shape, dtype=np.int8)
-        self.act = np.empty(self.shape, dtype=np.bool_)
+        self.phi = _framed(ws.empty("phi", self.shape), phi[window], 1.0)
+        sol = _framed(ws.empty("solid", self.shape, np.bool_), solid[window], False)
+        cov = ws.empty("covered", self.shape, np.bool_)
+        np.less_equal(self.phi, 0.0, out=cov)
+        np.greater(cov, sol, out=cov)  # and not land
+        labels = ws.empty("labels", self.shape, np.int32)
+        count = ndimage.label(cov, output=labels)
+        self.kind = ws.empty("kind", self.shape, np.int8)
+        self.act = ws.empty("act", self.shape, np.bool_)
         self.mats, self.finite = classify(cov, sol, labels, count, self.phi, self.kind,
                                           self.act)
+
+
+def _framed(out: np.ndarray, inner: np.ndarray, ring: object) -> np.ndarray:
+    """Write ``inner`` inside ``out`` and ``ring`` on its outer ring; return ``out``."""
+    out[0] = out[-1] = ring
+    out[:, 0] = out[:, -1] = ring
+    out[1:-1, 1:-1] = inner
+    return out
 
 
 def mat_mask(phi: np.ndarray, solid: np.ndarray) -> np.ndarray:
@@ -239,6 +253,8 @@ class Congestion:
         self.max_rounds = int(max_rounds)
         self.max_iterations = int(max_iterations)
         self._key: tuple | None = None
+        # Scratch of the box and of the multigrid hierarchy, kept between calls.
+        self._workspace, self._levels = Workspace(), Workspace()
         self._pressure: tuple[tuple[int, int], tuple[slice, slice], np.ndarray] | None = None
 
     @property
@@ -331,29 +347,33 @@ class Congestion:
             The rows and columns of the box; None when no patch touches land.
         gx, gy : numpy.ndarray
             ``grad p`` on the window (0 off the mats and their extension), so that the
-            projected drift is ``U[window] - (gx, gy)`` there and ``U`` elsewhere.
+            projected drift is ``U[window] - (gx, gy)`` there and ``U`` elsewhere. They
+            are scratch arrays of this instance, valid until its next call.
         stats : CongestionStats
             Sizes, rounds, iterations, the largest pressure and timings.
         """
         t_start = time.perf_counter()
         phi, solid, ux, uy, dx, dy, extend_cells = _check(phi, solid, ux, uy, dx, dy, extend)
-        box = _Box(phi, solid, extend_cells + 1, within)
+        ws = self._workspace
+        box = _Box(phi, solid, extend_cells + 1, within, ws)
         if not box.mats:
             self._pressure = (phi.shape, (slice(0, 0), slice(0, 0)), np.zeros((0, 0)))
             return None, np.zeros((0, 0)), np.zeros((0, 0)), CongestionStats()
         if not box.finite:
             raise SolverError("phi must be finite on and next to the patches")
         window, kind, act = box.window, box.kind, box.act
-        uxb = np.pad(ux[window], 1)
-        uyb = np.pad(uy[window], 1)
+        uxb = _framed(ws.empty("ux", box.shape), ux[window], 0.0)
+        uyb = _framed(ws.empty("uy", box.shape), uy[window], 0.0)
         # Mats with no free-front link: singular, u = 0 there.
-        singular = (kind == MAT) & ~act
+        singular = ws.empty("singular", box.shape, np.bool_)
+        np.equal(kind, MAT, out=singular)
+        np.greater(singular, act, out=singular)  # and not act
         if (phi.shape, dx, dy) != self._key:
             self._key = (phi.shape, dx, dy)
             self._pressure = None
         p = self._first_guess(window, box.shape)
 
-        diag, wx, wy, rhs = (np.empty(box.shape) for _ in range(4))
+        diag, wx, wy, rhs = (ws.empty(name, box.shape) for name in ("diag", "wx", "wy", "rhs"))
         rounds = iters = 0
         t_setup = time.perf_counter() - t_start
         t_solve = 0.0
@@ -367,7 +387,8 @@ class Congestion:
                 p[...] = 0.0
                 break
             t0 = time.perf_counter()
-            p, count = Hierarchy(diag, wx, wy, act).solve(rhs, p, self.rtol, self.max_iterations)
+            hierarchy = Hierarchy(diag, wx, wy, act, self._levels)
+            p, count = hierarchy.solve(rhs, p, self.rtol, self.max_iterations)
             t_solve += time.perf_counter() - t0
             if count < 0:
                 raise SolverError(
@@ -380,7 +401,7 @@ class Congestion:
                 break
             act &= ~negative
         p[~act] = 0.0
-        gx, gy = np.empty(box.shape), np.empty(box.shape)
+        gx, gy = ws.empty("gx", box.shape), ws.empty("gy", box.shape)
         gradient(kind, act, singular, p, box.phi, uxb, uyb, dx, dy, gx, gy)
         extend_into_water(gx, gy, kind, extend_cells)
         inner = (slice(1, -1), slice(1, -1))

@@ -34,6 +34,7 @@ import numpy as np
 from numba import njit, prange
 
 from ._kernels import PARALLEL
+from ._workspace import Workspace
 
 __all__ = ["Hierarchy"]
 
@@ -240,6 +241,15 @@ def _direction(d, z, beta, n):
         d[p] = z[p] + beta * d[p]
 
 
+@njit(cache=True)
+def _clear_ring(a, o, ny, nx):
+    """Set the outer ring of the level (o, ny, nx) of the flat array ``a`` to 0."""
+    a[o: o + nx] = 0.0
+    a[o + (ny - 1) * nx: o + ny * nx] = 0.0
+    for j in range(ny):
+        a[o + j * nx] = a[o + j * nx + nx - 1] = 0.0
+
+
 @njit(cache=True, parallel=PARALLEL)
 def _coarsen(o, nx, oc, cny, cnx, diag, wx, wy, act):
     """Write level (oc, cny, cnx), the Galerkin operator of level o's 2 x 2 aggregates.
@@ -247,6 +257,9 @@ def _coarsen(o, nx, oc, cny, cnx, diag, wx, wy, act):
     Coarse point (J, I) is fine rows 2J-1, 2J and columns 2I-1, 2I (fine indices reach
     the ring at most, whose weights are 0). Returns its number of active points.
     """
+    for a in (diag, wx, wy):
+        _clear_ring(a, oc, cny, cnx)
+    _clear_ring(act, oc, cny, cnx)
     count = 0
     for jc in prange(1, cny - 1):
         f = o + (2 * jc - 1) * nx
@@ -307,9 +320,17 @@ class Hierarchy:
         Bool (ny, nx): the unknowns. ``diag`` must be positive on them, and each connected
         group of them must have a Dirichlet link (``diag`` above its links' sum) somewhere,
         so that ``A`` is positive definite.
+    workspace : Workspace, optional
+        Where the hierarchy's arrays live (a caller that builds one each step keeps one
+        workspace); the hierarchy is valid until the workspace builds another.
     """
 
-    def __init__(self, diag: np.ndarray, wx: np.ndarray, wy: np.ndarray, act: np.ndarray) -> None:
+    def __init__(
+        self, diag: np.ndarray, wx: np.ndarray, wy: np.ndarray, act: np.ndarray,
+        workspace: Workspace | None = None,
+    ) -> None:
+        ws = Workspace() if workspace is None else workspace
+        self._ws = ws
         shapes = [diag.shape]
         while shapes[-1][0] > 3 or shapes[-1][1] > 3:
             ny, nx = shapes[-1]
@@ -317,8 +338,10 @@ class Hierarchy:
         sizes = [ny * nx for ny, nx in shapes]
         offsets = np.concatenate([[0], np.cumsum(sizes)])
         total = int(offsets[-1])
-        self._diag, self._wx, self._wy = np.zeros(total), np.zeros(total), np.zeros(total)
-        self._act = np.zeros(total, dtype=np.bool_)
+        # Every value is written below (the coarse levels' rings by _coarsen) but those
+        # of levels left unused: no array is cleared.
+        self._diag, self._wx, self._wy = (ws.empty(name, (total,)) for name in ("d", "wx", "wy"))
+        self._act = ws.empty("act", (total,), np.bool_)
         n0 = sizes[0]
         self._act[:n0] = act.ravel()
         # A zero diagonal off the unknowns lets the residual skip the mask there.
@@ -346,11 +369,15 @@ class Hierarchy:
         o, (_, nx) = offsets[levels - 1], shapes[levels - 1]
         self._points = np.flatnonzero(self._act[o : o + sizes[levels - 1]])
         self._chol = _cholesky(o, nx, self._diag, self._wx, self._wy, self._points)
-        self._inv = np.zeros(total)  # 1 / diag on the unknowns: the smoother's factor
-        np.divide(1.0, self._diag, out=self._inv, where=self._act)
-        self._x = np.zeros(total)
-        self._b = np.zeros(total)
-        self._r = np.zeros(total)
+        used = int(offsets[levels])
+        self._inv = ws.empty("inv", (total,))  # 1 / diag on the unknowns: the smoother's
+        np.divide(1.0, self._diag[:used], out=self._inv[:used], where=self._act[:used])
+        self._inv[:used][~self._act[:used]] = 0.0
+        # x is cleared level by level in each cycle, and b is read inside the rings only;
+        # the restriction reads r's rings.
+        self._x, self._b, self._r = (ws.empty(name, (total,)) for name in ("x", "b", "r"))
+        for k in range(levels):
+            _clear_ring(self._r, *self._meta[k])
 
     def solve(
         self, rhs: np.ndarray, guess: np.ndarray, rtol: float, maxiter: int
@@ -384,15 +411,16 @@ class Hierarchy:
         rhs = np.ascontiguousarray(rhs, dtype=float).ravel()
         if not rhs.any():  # the energy test below needs a solution with some energy
             return np.zeros(self.shape), 0
-        res = np.zeros(n)
-        ad = np.zeros(n)
+        res, ad, d = (self._ws.empty(name, (n,)) for name in ("res", "ad", "dir"))
+        _clear_ring(res, 0, ny, nx)  # A x and the residual are written inside it only
+        _clear_ring(ad, 0, ny, nx)
         _residual_par(0, ny, nx, sol, rhs, *op, res)
         tol2 = rtol * rtol
         z = self._cycle(res)
         rz = _dot(res, z, n)
         if rz <= tol2 * abs(_dot(sol, rhs, n)):
             return sol.reshape(self.shape), 0
-        d = z.copy()
+        d[...] = z
         for k in range(1, maxiter + 1):
             alpha = rz / _apply_dot(ny, nx, d, *op, ad)
             energy = _update(sol, res, d, ad, alpha, rhs, n)

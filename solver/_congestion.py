@@ -15,14 +15,22 @@ face between a mat point and a land point (finite volume: the face adds ``U . n_
 to the right-hand side), so no drift goes through the shore; zero flux at the grid's edges.
 ``p >= 0`` is kept by a primal active set: the points where ``p < 0`` are set free
 (``p = 0``, a Dirichlet value for their neighbours) and the rest is solved again, until
-no value is negative (at most ``max_rounds`` solves). A freed point exerts no push on the
+no value is negative (at most ``max_rounds`` solves); values negative by less than the
+solve's own tolerance (``rtol`` of the largest pressure: a few points by the free front)
+are freed without solving again, which would change their neighbours by less. A freed point exerts no push on the
 land (its land faces carry no pressure gradient), so a mat drifted offshore keeps ``U``.
 
 The linear system is the SPD operator of ``-Laplace`` on the unknown points, assembled
 on the box's grid as a five-point stencil and solved by CG preconditioned with an
-aggregation multigrid V-cycle built for it (:mod:`solver._multigrid`, ``rtol = 1e-3``),
-from the last call's pressure as the first guess: a mat moves a fraction of a cell a
-step, so its pressure changes little and a few iterations suffice.
+aggregation multigrid V-cycle built for it (:mod:`solver._multigrid`), from the last
+call's pressure as the first guess: a mat moves a fraction of a cell a step, so its
+pressure changes little and one or two iterations suffice. The tolerance
+(:data:`RTOL`) is set by the discrete pressure's own jitter: as the free front crosses
+grid points its ghost-fluid coefficients jump, and the exact discrete pressures of two
+consecutive steps of a held mat differ by about 4 % in energy where the front moved a
+quarter of a cell, some thirty times what the continuous pressure moves. An algebraic
+error a quarter of that adds nothing the discretisation does not already have; solving
+to 0.1 % cost three times the iterations for the same areas (docs/model.md).
 
 All the work is on the bounding box of the covered water points (plus ``extend + 1``
 cells); the only whole-grid passes are the ``phi <= 0`` test and the output copies.
@@ -44,6 +52,9 @@ from ._workspace import Workspace
 __all__ = [
     "Congestion", "CongestionStats", "covered_window", "mat_mask", "part_of", "touching_land"
 ]
+
+#: The pressure's tolerance: the error's energy at most RTOL**2 of the solution's.
+RTOL = 1e-2
 
 
 
@@ -247,7 +258,7 @@ class Congestion:
     pressure is the next call's first guess. :attr:`pressure` is the last pressure.
     """
 
-    def __init__(self, rtol: float = 1e-3, max_rounds: int = 10,
+    def __init__(self, rtol: float = RTOL, max_rounds: int = 10,
                  max_iterations: int = 200) -> None:
         self.rtol = float(rtol)
         self.max_rounds = int(max_rounds)
@@ -400,6 +411,8 @@ class Congestion:
             if not negative.any():
                 break
             act &= ~negative
+            if p.min() >= -self.rtol * p.max():
+                break  # negative within the solve's error: freed, not solved again
         p[~act] = 0.0
         gx, gy = ws.empty("gx", box.shape), ws.empty("gy", box.shape)
         gradient(kind, act, singular, p, box.phi, uxb, uyb, dx, dy, gx, gy)

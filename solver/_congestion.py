@@ -42,7 +42,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
+import cv2
 
 from ._errors import SolverError
 from ._multigrid import Hierarchy
@@ -50,7 +50,8 @@ from ._pressure import MAT, assemble, classify, extend_into_water, gradient
 from ._workspace import Workspace
 
 __all__ = [
-    "Congestion", "CongestionStats", "covered_window", "mat_mask", "part_of", "touching_land"
+    "Congestion", "CongestionStats", "covered_window", "label_patches", "mat_mask", "part_of",
+    "touching_land",
 ]
 
 #: The pressure's tolerance: the error's energy at most RTOL**2 of the solution's.
@@ -149,6 +150,20 @@ def covered_window(
             slice(max(i + cols[0] - pad, 0), min(i + cols[-1] + pad + 1, nx)))
 
 
+def label_patches(covered: np.ndarray, out: np.ndarray | None = None) -> tuple[np.ndarray, int]:
+    """Return the 4-connected patches of ``covered`` (int32 labels 1..n, 0 off them) and n.
+
+    OpenCV's connected components (four times as fast as scipy.ndimage.label on a mat's
+    box, and a step labels twice); ``out`` is an int32 array of ``covered``'s shape to
+    write into.
+    """
+    image = np.ascontiguousarray(covered, dtype=np.bool_).view(np.uint8)
+    if out is None:
+        out = np.empty(image.shape, dtype=np.int32)
+    count, labels = cv2.connectedComponents(image, out, 4, cv2.CV_32S)
+    return labels, int(count) - 1
+
+
 def touching_land(labels: np.ndarray, count: int, solid: np.ndarray) -> np.ndarray:
     """Return, per label 0..count, whether that patch has a point with a land 4-neighbour.
 
@@ -193,8 +208,7 @@ class _Box:
         cov = ws.empty("covered", self.shape, np.bool_)
         np.less_equal(self.phi, 0.0, out=cov)
         np.greater(cov, sol, out=cov)  # and not land
-        labels = ws.empty("labels", self.shape, np.int32)
-        count = ndimage.label(cov, output=labels)
+        labels, count = label_patches(cov, ws.empty("labels", self.shape, np.int32))
         self.kind = ws.empty("kind", self.shape, np.int8)
         self.act = ws.empty("act", self.shape, np.bool_)
         self.mats, self.finite = classify(cov, sol, labels, count, self.phi, self.kind,
@@ -373,8 +387,7 @@ class Congestion:
         if not box.finite:
             raise SolverError("phi must be finite on and next to the patches")
         window, kind, act = box.window, box.kind, box.act
-        uxb = _framed(ws.empty("ux", box.shape), ux[window], 0.0)
-        uyb = _framed(ws.empty("uy", box.shape), uy[window], 0.0)
+        uxb, uyb = ux[window], uy[window]
         # Mats with no free-front link: singular, u = 0 there.
         singular = ws.empty("singular", box.shape, np.bool_)
         np.equal(kind, MAT, out=singular)

@@ -26,7 +26,7 @@ THETA_MIN = 1e-2
 _FOUR = ((0, 1), (0, -1), (1, 0), (-1, 0))
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=PARALLEL)
 def classify(cov, sol, labels, count, phi, kind, act):
     """Class the box's points and find the mats; return their points' count and a check.
 
@@ -37,46 +37,44 @@ def classify(cov, sol, labels, count, phi, kind, act):
     patches that also have a free front, a water 4-neighbour: a mat without one, a whole
     basin covered, has no unique pressure). Returns the number of mat points and
     whether ``phi`` is finite on the mat points and the water points next to them.
+    Rows run in parallel; the per-patch flags are only ever set to True.
     """
     ny, nx = kind.shape
     touches = np.zeros(count + 1, dtype=np.bool_)
     front = np.zeros(count + 1, dtype=np.bool_)
-    for j in range(ny):
-        for i in range(nx):
-            kind[j, i] = 0
-            act[j, i] = False
-            if sol[j, i]:
-                kind[j, i] = LAND
-            elif not cov[j, i] and 0 < j < ny - 1 and 0 < i < nx - 1:
-                kind[j, i] = WATER
-    for j in range(1, ny - 1):
+    kind[0] = kind[ny - 1] = 0
+    act[0] = act[ny - 1] = False
+    for j in prange(1, ny - 1):
+        sn, sc, ss, lc = sol[j + 1], sol[j], sol[j - 1], labels[j]
+        kind[j, 0] = kind[j, nx - 1] = 0
+        act[j, 0] = act[j, nx - 1] = False
         for i in range(1, nx - 1):
-            k = labels[j, i]
-            if k == 0 or touches[k]:
-                continue
-            for dj, di in _FOUR:
-                if sol[j + dj, i + di]:
-                    touches[k] = True
-    finite = True
+            kind[j, i] = LAND if sc[i] else (0 if cov[j, i] else WATER)
+            k = lc[i]
+            if k and not touches[k] and (sc[i - 1] or sc[i + 1] or sn[i] or ss[i]):
+                touches[k] = True
     mats = 0
-    for j in range(1, ny - 1):
+    bad = 0
+    for j in prange(1, ny - 1):
+        kc, lc = kind[j], labels[j]
         for i in range(1, nx - 1):
-            k = labels[j, i]
+            k = lc[i]
             if k == 0 or not touches[k]:
                 continue
-            kind[j, i] = MAT
+            kc[i] = MAT
             mats += 1
             if not np.isfinite(phi[j, i]):
-                finite = False
+                bad += 1
             for dj, di in _FOUR:
                 if kind[j + dj, i + di] == WATER:
                     front[k] = True
                     if not np.isfinite(phi[j + dj, i + di]):
-                        finite = False
-    for j in range(1, ny - 1):
+                        bad += 1
+    for j in prange(1, ny - 1):
+        kc, lc, ac = kind[j], labels[j], act[j]
         for i in range(1, nx - 1):
-            act[j, i] = kind[j, i] == MAT and front[labels[j, i]]
-    return mats, finite
+            ac[i] = kc[i] == MAT and front[lc[i]]
+    return mats, bad == 0
 
 
 @njit(cache=True)
@@ -93,7 +91,8 @@ def assemble(kind, act, phi, ux, uy, dx, dy, diag, wx, wy, rhs):
     it is a Dirichlet 0 a cell away); to uncovered water, the ghost-fluid Dirichlet 0 at
     ``theta = phi_a / (phi_a - phi_b)`` of the link adds ``1 / (theta h**2)`` to the
     diagonal; a land face adds its Neumann flux ``U . n_out / h`` to the right-hand side.
-    Every output is written on every point (0 off the active ones).
+    Every output is written on every point (0 off the active ones). ``ux``, ``uy`` are
+    the drift inside the box's ring (their (0, 0) is the box's (1, 1)).
     """
     ny, nx = kind.shape
     ix2, iy2 = 1.0 / (dx * dx), 1.0 / (dy * dy)
@@ -129,7 +128,7 @@ def assemble(kind, act, phi, ux, uy, dx, dy, diag, wx, wy, rhs):
                     theta = max(pa / (pa - phi[j + dj, i + di]), THETA_MIN)
                     diag[j, i] += inv_h2 / theta
                 elif b == LAND:
-                    u = ux[j, i] if axis == 0 else uy[j, i]
+                    u = ux[j - 1, i - 1] if axis == 0 else uy[j - 1, i - 1]
                     rhs[j, i] += sign * u / h
 
 
@@ -140,6 +139,7 @@ def gradient(kind, act, singular, p, phi, ux, uy, dx, dy, gx, gy):
     ``(p_b - p_a) / h`` to a mat point, ``(0 - p_a) / (theta h)`` across the free front,
     ``U`` on a land face of a point with ``p > 0`` (the Neumann ghost), 0 on a land face
     of a freed point; a singular mat (no free front) gets ``U`` itself. 0 off the mat.
+    ``ux``, ``uy`` are :func:`assemble`'s.
     """
     ny, nx = kind.shape
     gx[0] = gy[0] = gx[ny - 1] = gy[ny - 1] = 0.0
@@ -158,8 +158,8 @@ def gradient(kind, act, singular, p, phi, ux, uy, dx, dy, gx, gy):
                 gy[j, i] = (pn[i] - ps[i]) / (2.0 * dy)
                 continue
             if singular[j, i]:
-                gx[j, i] = ux[j, i]
-                gy[j, i] = uy[j, i]
+                gx[j, i] = ux[j - 1, i - 1]
+                gy[j, i] = uy[j - 1, i - 1]
                 continue
             for dj, di, h, sign, axis in _links(dx, dy):
                 b = kind[j + dj, i + di]
@@ -171,7 +171,7 @@ def gradient(kind, act, singular, p, phi, ux, uy, dx, dy, gx, gy):
                     theta = max(pa / (pa - phi[j + dj, i + di]), THETA_MIN)
                     face = -sign * p[j, i] / (theta * h)
                 elif b == LAND and act[j, i]:
-                    face = ux[j, i] if axis == 0 else uy[j, i]
+                    face = ux[j - 1, i - 1] if axis == 0 else uy[j - 1, i - 1]
                 if axis == 0:
                     gx[j, i] += 0.5 * face
                 else:

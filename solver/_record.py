@@ -22,13 +22,11 @@ import numpy as np
 from numba import njit, prange
 from scipy import ndimage
 
-from ._congestion import covered_window, part_of, touching_land
+from ._congestion import covered_window, label_patches, part_of, touching_land
 from ._kernels import PARALLEL
 from ._reinit import label_areas
 
 __all__ = ["AreaRecord"]
-
-_FOUR = ndimage.generate_binary_structure(2, 1)
 
 
 class AreaRecord:
@@ -93,7 +91,7 @@ class AreaRecord:
             self._labels = None
             return False
         covered = (phi[window] <= 0.0) & ~self.solid[window]
-        labels, n = ndimage.label(covered, structure=_FOUR)
+        labels, n = label_patches(covered)
         self._window, self._labels = window, labels
         return n > 0
 

@@ -251,13 +251,34 @@ def _clear_ring(a, o, ny, nx):
 
 
 @njit(cache=True, parallel=PARALLEL)
-def _coarsen(o, nx, oc, cny, cnx, diag, wx, wy, act):
+def _load(diag, wx, wy, act, d, lx, ly, la, inv):
+    """Copy level 0's operator into the hierarchy's arrays; return its unknowns' count.
+
+    The diagonal is set to 0 off the unknowns (the residual then needs no mask) and
+    ``inv`` to ``1 / diag`` on them (the smoother's factor), 0 elsewhere.
+    """
+    count = 0
+    for p in prange(diag.size):
+        on = act[p]
+        la[p] = on
+        lx[p] = wx[p]
+        ly[p] = wy[p]
+        d[p] = diag[p] if on else 0.0
+        inv[p] = 1.0 / diag[p] if on else 0.0
+        if on:
+            count += 1
+    return count
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _coarsen(o, nx, oc, cny, cnx, diag, wx, wy, act, inv):
     """Write level (oc, cny, cnx), the Galerkin operator of level o's 2 x 2 aggregates.
 
     Coarse point (J, I) is fine rows 2J-1, 2J and columns 2I-1, 2I (fine indices reach
-    the ring at most, whose weights are 0). Returns its number of active points.
+    the ring at most, whose weights are 0); ``inv`` as :func:`_load` writes it. Returns
+    its number of active points.
     """
-    for a in (diag, wx, wy):
+    for a in (diag, wx, wy, inv):
         _clear_ring(a, oc, cny, cnx)
     _clear_ring(act, oc, cny, cnx)
     count = 0
@@ -273,6 +294,7 @@ def _coarsen(o, nx, oc, cny, cnx, diag, wx, wy, act):
             wy[q] = wy[p + nx] + wy[p + nx + 1]
             on = act[p] or act[p + 1] or act[p + nx] or act[p + nx + 1]
             act[q] = on
+            inv[q] = 1.0 / d if on else 0.0
             if on:
                 count += 1
     return count
@@ -340,14 +362,11 @@ class Hierarchy:
         total = int(offsets[-1])
         # Every value is written below (the coarse levels' rings by _coarsen) but those
         # of levels left unused: no array is cleared.
-        self._diag, self._wx, self._wy = (ws.empty(name, (total,)) for name in ("d", "wx", "wy"))
+        self._diag, self._wx, self._wy, self._inv = (
+            ws.empty(name, (total,)) for name in ("d", "wx", "wy", "inv"))
         self._act = ws.empty("act", (total,), np.bool_)
-        n0 = sizes[0]
-        self._act[:n0] = act.ravel()
-        # A zero diagonal off the unknowns lets the residual skip the mask there.
-        np.multiply(diag.ravel(), self._act[:n0], out=self._diag[:n0])
-        self._wx[:n0], self._wy[:n0] = wx.ravel(), wy.ravel()
-        count = int(np.count_nonzero(act))
+        count = _load(diag.ravel(), wx.ravel(), wy.ravel(), act.ravel(),
+                      self._diag, self._wx, self._wy, self._act, self._inv)
         levels = 1
         while count > COARSEST and levels < len(shapes):
             (_, nx), (cny, cnx) = shapes[levels - 1], shapes[levels]
@@ -361,6 +380,7 @@ class Hierarchy:
                 self._wx,
                 self._wy,
                 self._act,
+                self._inv,
             )
             levels += 1
         self.shape = diag.shape
@@ -369,10 +389,6 @@ class Hierarchy:
         o, (_, nx) = offsets[levels - 1], shapes[levels - 1]
         self._points = np.flatnonzero(self._act[o : o + sizes[levels - 1]])
         self._chol = _cholesky(o, nx, self._diag, self._wx, self._wy, self._points)
-        used = int(offsets[levels])
-        self._inv = ws.empty("inv", (total,))  # 1 / diag on the unknowns: the smoother's
-        np.divide(1.0, self._diag[:used], out=self._inv[:used], where=self._act[:used])
-        self._inv[:used][~self._act[:used]] = 0.0
         # x is cleared level by level in each cycle, and b is read inside the rings only;
         # the restriction reads r's rings.
         self._x, self._b, self._r = (ws.empty(name, (total,)) for name in ("x", "b", "r"))

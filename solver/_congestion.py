@@ -50,8 +50,7 @@ from ._pressure import MAT, assemble, classify, extend_into_water, gradient
 from ._workspace import Workspace
 
 __all__ = [
-    "Congestion", "CongestionStats", "covered_window", "label_patches", "mat_mask", "part_of",
-    "touching_land",
+    "Congestion", "CongestionStats", "covered_window", "label_patches", "mat_mask", "part_of"
 ]
 
 #: The pressure's tolerance: the error's energy at most RTOL**2 of the solution's.
@@ -162,23 +161,6 @@ def label_patches(covered: np.ndarray, out: np.ndarray | None = None) -> tuple[n
         out = np.empty(image.shape, dtype=np.int32)
     count, labels = cv2.connectedComponents(image, out, 4, cv2.CV_32S)
     return labels, int(count) - 1
-
-
-def touching_land(labels: np.ndarray, count: int, solid: np.ndarray) -> np.ndarray:
-    """Return, per label 0..count, whether that patch has a point with a land 4-neighbour.
-
-    Those patches are the mats. Label 0 (no patch) is False; beyond the arrays' edge
-    there is no land.
-    """
-    near = np.zeros_like(solid)
-    near[:, :-1] |= solid[:, 1:]
-    near[:, 1:] |= solid[:, :-1]
-    near[:-1] |= solid[1:]
-    near[1:] |= solid[:-1]
-    out = np.zeros(count + 1, dtype=bool)
-    out[labels[near & (labels > 0)]] = True
-    out[0] = False
-    return out
 
 
 class _Box:

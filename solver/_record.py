@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit, prange
 from scipy import ndimage
 
-from ._congestion import covered_window, label_patches, part_of, touching_land
+from ._congestion import covered_window, label_patches, part_of
 from ._kernels import PARALLEL
 from ._reinit import label_areas
 
@@ -70,6 +70,7 @@ class AreaRecord:
         self.restored = 0.0
         self._window: tuple[slice, slice] | None = None
         self._labels: np.ndarray | None = None
+        self._count = 0
         self._expected: np.ndarray | None = None
         self._near: np.ndarray | None = None
 
@@ -92,12 +93,12 @@ class AreaRecord:
             return False
         covered = (phi[window] <= 0.0) & ~self.solid[window]
         labels, n = label_patches(covered)
-        self._window, self._labels = window, labels
+        self._window, self._labels, self._count = window, labels, n
         return n > 0
 
     def _areas(self, phi: np.ndarray, labels: np.ndarray) -> np.ndarray:
         dx, dy = self.spacing
-        return label_areas(phi[self._window], labels, int(labels.max()), dx, dy)
+        return label_areas(phi[self._window], labels, self._count, dx, dy)
 
     def before_growth(self, phi: np.ndarray, within: tuple[slice, slice] | None = None) -> None:
         """Open a growth measurement: label the patches (when no record is carried yet).
@@ -159,24 +160,12 @@ class AreaRecord:
         if not self._label(phi, within):
             return 0.0
         labels, window = self._labels, self._window
-        n = int(labels.max())
-        # The old labels on the new window (windows may differ).
-        old = np.zeros_like(labels)
-        ys = slice(max(window[0].start, old_window[0].start),
-                   min(window[0].stop, old_window[0].stop))
-        xs = slice(max(window[1].start, old_window[1].start),
-                   min(window[1].stop, old_window[1].stop))
-        old[ys.start - window[0].start: ys.stop - window[0].start,
-            xs.start - window[1].start: xs.stop - window[1].start] = old_labels[
-            ys.start - old_window[0].start: ys.stop - old_window[0].start,
-            xs.start - old_window[1].start: xs.stop - old_window[1].start]
+        n = self._count
         area = self._areas(phi, labels)
-        both = (labels > 0) & (old > 0)
-        pairs = old[both].astype(np.int64) * (n + 1) + labels[both]
-        bins = old_expected.size * (n + 1)
-        # the (parent, child) pairs that overlap: a histogram when it is small, else a sort
-        key = (np.flatnonzero(np.bincount(pairs, minlength=bins)) if bins <= 4 * pairs.size
-               else np.unique(pairs))
+        # The (parent, child) pairs of patches that overlap, and the children on land.
+        keys, mat = _overlaps(labels, n, old_labels, window[0].start - old_window[0].start,
+                              window[1].start - old_window[1].start, self.solid[window])
+        key = np.unique(keys)
         parent, child = np.divmod(key, n + 1)
         # A parent's record is shared by its children in proportion to their areas; a
         # child of several parents (a merge) adds their shares.
@@ -187,7 +176,6 @@ class AreaRecord:
         has_parent = np.bincount(child, minlength=n + 1) > 0
         expected[has_parent] = inherited[has_parent]
         self._expected = expected
-        mat = touching_land(labels, n, self.solid[window])
         miss = np.where(mat, expected - area, 0.0)
         miss[np.abs(miss) <= 1e-6 * expected] = 0.0  # rounding, not a loss or a gain
         if not miss.any():
@@ -198,6 +186,40 @@ class AreaRecord:
                              self.cap, self.width, min(numba.get_num_threads(), labels.shape[0]))
         self.restored += given
         return given
+
+
+@njit(cache=True)
+def _overlaps(labels, n, old, dj, di, solid):
+    """Return the keys ``parent * (n + 1) + child`` of overlapping patches, and the mats.
+
+    ``old`` are the last labels, on a window whose (0, 0) is this one's (dj, di); a pair
+    is kept once per run of points along a row (the caller makes them unique). The
+    mats are the labels 1..n with a land 4-neighbour in the window.
+    """
+    ny, nx = labels.shape
+    oy, ox = old.shape
+    keys = np.empty(ny * nx, dtype=np.int64)  # untouched beyond the few runs it holds
+    m = 0
+    mat = np.zeros(n + 1, dtype=np.bool_)
+    for j in range(ny):
+        last = -1
+        for i in range(nx):
+            child = labels[j, i]
+            if child == 0:
+                continue
+            if not mat[child] and (
+                (i > 0 and solid[j, i - 1]) or (i < nx - 1 and solid[j, i + 1])
+                or (j > 0 and solid[j - 1, i]) or (j < ny - 1 and solid[j + 1, i])
+            ):
+                mat[child] = True
+            jj, ii = j + dj, i + di
+            if 0 <= jj < oy and 0 <= ii < ox and old[jj, ii] > 0:
+                key = old[jj, ii] * (n + 1) + child
+                if key != last:
+                    keys[m] = key
+                    m += 1
+                    last = key
+    return keys[:m], mat
 
 
 @njit(cache=True)

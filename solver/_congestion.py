@@ -46,7 +46,9 @@ import cv2
 
 from ._errors import SolverError
 from ._multigrid import Hierarchy
-from ._pressure import MAT, assemble, classify, extend_into_water, gradient
+from ._pressure import (
+    MAT, assemble, classify, extend_into_water, free_negative, gradient, on_unknowns
+)
 from ._workspace import Workspace
 
 __all__ = [
@@ -177,8 +179,7 @@ class _Box:
         ws = Workspace() if workspace is None else workspace
         within = part_of(within, phi.shape)
         window = covered_window((phi[within] <= 0.0) & ~solid[within], pad, within, phi.shape)
-        self.empty = window is None
-        self.mats = 0
+        self.mats = self.unknowns = 0
         if window is None:
             return
         self.window = window
@@ -193,8 +194,8 @@ class _Box:
         labels, count = label_patches(cov, ws.empty("labels", self.shape, np.int32))
         self.kind = ws.empty("kind", self.shape, np.int8)
         self.act = ws.empty("act", self.shape, np.bool_)
-        self.mats, self.finite = classify(cov, sol, labels, count, self.phi, self.kind,
-                                          self.act)
+        self.mats, self.unknowns, self.finite = classify(cov, sol, labels, count, self.phi,
+                                                         self.kind, self.act)
 
 
 def _framed(out: np.ndarray, inner: np.ndarray, ring: object) -> np.ndarray:
@@ -371,9 +372,11 @@ class Congestion:
         window, kind, act = box.window, box.kind, box.act
         uxb, uyb = ux[window], uy[window]
         # Mats with no free-front link: singular, u = 0 there.
-        singular = ws.empty("singular", box.shape, np.bool_)
-        np.equal(kind, MAT, out=singular)
-        np.greater(singular, act, out=singular)  # and not act
+        singular = ws.zeros("singular", box.shape, np.bool_)
+        unknowns = box.unknowns
+        if unknowns < box.mats:
+            np.equal(kind, MAT, out=singular)
+            np.greater(singular, act, out=singular)  # and not act
         if (phi.shape, dx, dy) != self._key:
             self._key = (phi.shape, dx, dy)
             self._pressure = None
@@ -383,12 +386,12 @@ class Congestion:
         rounds = iters = 0
         t_setup = time.perf_counter() - t_start
         t_solve = 0.0
-        while act.any() and rounds < self.max_rounds:
+        while unknowns and rounds < self.max_rounds:
             t0 = time.perf_counter()
             assemble(kind, act, box.phi, uxb, uyb, dx, dy, diag, wx, wy, rhs)
             t_setup += time.perf_counter() - t0
             rounds += 1
-            p[~act] = 0.0
+            on_unknowns(p, act)
             if not rhs.any():
                 p[...] = 0.0
                 break
@@ -402,13 +405,11 @@ class Congestion:
                     "CG iterations; report this case"
                 )
             iters += count
-            negative = act & (p < 0.0)
-            if not negative.any():
-                break
-            act &= ~negative
-            if p.min() >= -self.rtol * p.max():
-                break  # negative within the solve's error: freed, not solved again
-        p[~act] = 0.0
+            freed, low, high = free_negative(p, act)
+            unknowns -= freed
+            if low >= -self.rtol * high:
+                break  # none negative, or within the solve's error: freed, not solved again
+        unknowns = on_unknowns(p, act)
         gx, gy = ws.empty("gx", box.shape), ws.empty("gy", box.shape)
         gradient(kind, act, singular, p, box.phi, uxb, uyb, dx, dy, gx, gy)
         extend_into_water(gx, gy, kind, extend_cells)
@@ -416,7 +417,7 @@ class Congestion:
         self._pressure = (phi.shape, window, p[inner].copy())
         stats = CongestionStats(
             mat_points=box.mats,
-            unknowns=int(act.sum()),
+            unknowns=unknowns,
             rounds=rounds,
             iterations=iters,
             max_p=float(p.max(initial=0.0)),

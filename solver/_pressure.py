@@ -15,7 +15,8 @@ from numba import njit, prange
 from ._kernels import PARALLEL
 
 __all__ = [
-    "LAND", "MAT", "THETA_MIN", "WATER", "assemble", "classify", "extend_into_water", "gradient"
+    "LAND", "MAT", "THETA_MIN", "WATER", "assemble", "classify", "extend_into_water",
+    "free_negative", "gradient", "on_unknowns",
 ]
 
 MAT, WATER, LAND = 1, 2, 3
@@ -35,8 +36,9 @@ def classify(cov, sol, labels, count, phi, kind, act):
     points of patches with a land 4-neighbour, :data:`WATER` on uncovered water,
     :data:`LAND`, 0 on the ring and on free patches) and ``act`` (the mat points of
     patches that also have a free front, a water 4-neighbour: a mat without one, a whole
-    basin covered, has no unique pressure). Returns the number of mat points and
-    whether ``phi`` is finite on the mat points and the water points next to them.
+    basin covered, has no unique pressure). Returns the number of mat points, that of
+    ``act``, and whether ``phi`` is finite on the mat points and the water points next
+    to them.
     Rows run in parallel; the per-patch flags are only ever set to True.
     """
     ny, nx = kind.shape
@@ -70,11 +72,14 @@ def classify(cov, sol, labels, count, phi, kind, act):
                     front[k] = True
                     if not np.isfinite(phi[j + dj, i + di]):
                         bad += 1
+    active = 0
     for j in prange(1, ny - 1):
         kc, lc, ac = kind[j], labels[j], act[j]
         for i in range(1, nx - 1):
             ac[i] = kc[i] == MAT and front[lc[i]]
-    return mats, bad == 0
+            if ac[i]:
+                active += 1
+    return mats, active, bad == 0
 
 
 @njit(cache=True)
@@ -210,3 +215,43 @@ def extend_into_water(gx, gy, kind, layers):
                     added += 1
         if added == 0:
             break
+
+
+@njit(cache=True, parallel=PARALLEL)
+def on_unknowns(p, act):
+    """Set ``p`` to 0 off the unknowns ``act``; return their number."""
+    ny, nx = p.shape
+    count = 0
+    for j in prange(ny):
+        for i in range(nx):
+            if act[j, i]:
+                count += 1
+            else:
+                p[j, i] = 0.0
+    return count
+
+
+@njit(cache=True, parallel=PARALLEL)
+def free_negative(p, act):
+    """Free the unknowns where ``p < 0`` (``act`` False, ``p`` 0 there).
+
+    Returns the number freed, and the smallest and the largest ``p`` on the unknowns
+    before (0 and 0 when there are none).
+    """
+    ny, nx = p.shape
+    low = 0.0
+    high = 0.0
+    for j in prange(ny):
+        for i in range(nx):
+            if act[j, i]:
+                low = min(low, p[j, i])
+                high = max(high, p[j, i])
+    freed = 0
+    if low < 0.0:
+        for j in prange(ny):
+            for i in range(nx):
+                if act[j, i] and p[j, i] < 0.0:
+                    act[j, i] = False
+                    p[j, i] = 0.0
+                    freed += 1
+    return freed, low, high

@@ -192,18 +192,22 @@ def extend_into_water(gx, gy, kind, layers):
     parallel: a point reads only its neighbours of earlier layers, which no one writes.
     """
     ny, nx = kind.shape
-    level = np.where(kind == MAT, 0, -1)
+    level = np.empty((ny, nx), dtype=np.int8)
+    for j in prange(ny):
+        for i in range(nx):
+            level[j, i] = 0 if kind[j, i] == MAT else -1
     for layer in range(1, layers + 1):
         added = 0
         for j in prange(1, ny - 1):
+            kc, lc, ln, ls = kind[j], level[j], level[j + 1], level[j - 1]
             for i in range(1, nx - 1):
-                if kind[j, i] != WATER or level[j, i] >= 0:
+                if kc[i] != WATER or lc[i] >= 0:
                     continue
                 count = 0
                 sx = 0.0
                 sy = 0.0
-                for dj, di in _FOUR:
-                    lv = level[j + dj, i + di]
+                for dj, di, lv in ((0, 1, lc[i + 1]), (0, -1, lc[i - 1]), (1, 0, ln[i]),
+                                   (-1, 0, ls[i])):
                     if 0 <= lv < layer:
                         count += 1
                         sx += gx[j + dj, i + di]
@@ -211,7 +215,7 @@ def extend_into_water(gx, gy, kind, layers):
                 if count:
                     gx[j, i] = sx / count
                     gy[j, i] = sy / count
-                    level[j, i] = layer
+                    lc[i] = layer
                     added += 1
         if added == 0:
             break

@@ -18,7 +18,8 @@ the cost of the same patch on a 2000 x 2000 grid over the 1000 x 1000 one. Then:
 - a held patch of ~70,000 cells at 1000^2 (a half disc of radius 210 cells pressed
   against a straight wall of land by a uniform onshore drift of 6 cm/s): the median step
   with ``walls="congestion"`` over the same step with ``walls="paper"`` (target <= 5x),
-  and what the congestion projection did inside those steps (its CongestionStats).
+  the two taking their steps in turns, and what the congestion projection did inside
+  those steps (its CongestionStats).
 
 It also prints the numba ``prange`` flags ``solver._kernels.PARALLEL`` and
 ``solver._bspline.PARALLEL`` as the solver has them (this script does not change them).
@@ -156,6 +157,27 @@ def median_steps(sim: solver.Simulation, warm: int, steps: int) -> tuple[float, 
     return float(np.median(times)), dt
 
 
+def interleaved_medians(
+    sims: list[solver.Simulation], warm: int, steps: int, block: int = 5
+) -> list[float]:
+    """Median wall time of one step of each simulation over ``steps`` steps after ``warm``.
+
+    The simulations take their steps in turns of ``block``, so that a machine that slows
+    down for a while (a shared one does) slows them alike and their ratio holds.
+    """
+    for sim in sims:
+        for _ in range(warm):
+            sim.step()
+    times: list[list[float]] = [[] for _ in sims]
+    while len(times[0]) < steps:
+        for sim, out in zip(sims, times):
+            for _ in range(min(block, steps - len(out))):
+                t0 = time.perf_counter()
+                sim.step()
+                out.append(time.perf_counter() - t0)
+    return [float(np.median(t)) for t in times]
+
+
 def stats_line(calls: list[tuple[float, object]]) -> str:
     """The median of each CongestionStats field over the calls."""
     if not calls:
@@ -285,15 +307,16 @@ def held_front(args: argparse.Namespace) -> None:
     domain, phi0 = held_patch(1000, 210.0)
     covered = int(np.count_nonzero((phi0 <= 0) & ~domain.solid))
     sim = solver.Simulation(domain, phi0, drift=(ONSHORE, 0.0))
+    paper = solver.Simulation(domain, phi0, drift=(ONSHORE, 0.0), walls="paper")
     calls = record_congestion(sim)
     for _ in range(args.warm):
         sim.step()
+        paper.step()
     calls.clear()
-    held, dt = median_steps(sim, 0, args.median)
+    held, lone = interleaved_medians([sim, paper], 0, args.median)
+    dt = sim.stable_dt()
     share = float(np.median([t for t, _ in calls])) if calls else 0.0
     line = stats_line(calls)
-    paper = solver.Simulation(domain, phi0, drift=(ONSHORE, 0.0), walls="paper")
-    lone, _ = median_steps(paper, args.warm, args.median)
     ux = np.full(domain.shape, ONSHORE)
     uy = np.zeros(domain.shape)
     dx, dy = domain.spacing

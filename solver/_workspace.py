@@ -9,6 +9,8 @@ buffer is replaced only when a request outgrows it.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = ["Workspace"]
@@ -26,15 +28,15 @@ class Workspace:
     """
 
     def __init__(self) -> None:
-        self._buffers: dict[str, np.ndarray] = {}
+        self._buffers: dict[tuple[str, type], np.ndarray] = {}
 
     def empty(self, name: str, shape: tuple[int, ...], dtype: type = float) -> np.ndarray:
         """Return an array of ``shape`` and ``dtype`` holding anything."""
-        size = int(np.prod(shape))
-        buffer = self._buffers.get(name)
-        if buffer is None or buffer.size < size or buffer.dtype != np.dtype(dtype):
+        size = math.prod(shape)
+        buffer = self._buffers.get((name, dtype))
+        if buffer is None or buffer.size < size:
             buffer = np.empty(int(ROOM * size) + 1, dtype=dtype)
-            self._buffers[name] = buffer
+            self._buffers[name, dtype] = buffer
         return buffer[:size].reshape(shape)
 
     def zeros(self, name: str, shape: tuple[int, ...], dtype: type = float) -> np.ndarray:

@@ -382,7 +382,8 @@ class Congestion:
             self._pressure = None
         p = self._first_guess(window, box.shape)
 
-        diag, wx, wy, rhs = (ws.empty(name, box.shape) for name in ("diag", "wx", "wy", "rhs"))
+        diag, wx, wy = Hierarchy.operator_arrays(box.shape, self._levels)
+        rhs = ws.empty("rhs", box.shape)
         rounds = iters = 0
         t_setup = time.perf_counter() - t_start
         t_solve = 0.0

@@ -329,6 +329,15 @@ def _cholesky(o, nx, diag, wx, wy, points):
     return m
 
 
+def _level_shapes(shape: tuple[int, int]) -> list[tuple[int, int]]:
+    """The grids of the levels (each with its ring), down to 3 x 3."""
+    shapes = [tuple(shape)]
+    while shapes[-1][0] > 3 or shapes[-1][1] > 3:
+        ny, nx = shapes[-1]
+        shapes.append(((ny - 1) // 2 + 2, (nx - 1) // 2 + 2))
+    return shapes
+
+
 class Hierarchy:
     """The aggregation V-cycle of one operator, and CG preconditioned with it.
 
@@ -353,15 +362,13 @@ class Hierarchy:
     ) -> None:
         ws = Workspace() if workspace is None else workspace
         self._ws = ws
-        shapes = [diag.shape]
-        while shapes[-1][0] > 3 or shapes[-1][1] > 3:
-            ny, nx = shapes[-1]
-            shapes.append(((ny - 1) // 2 + 2, (nx - 1) // 2 + 2))
+        shapes = _level_shapes(diag.shape)
         sizes = [ny * nx for ny, nx in shapes]
         offsets = np.concatenate([[0], np.cumsum(sizes)])
         total = int(offsets[-1])
         # Every value is written below (the coarse levels' rings by _coarsen) but those
-        # of levels left unused: no array is cleared.
+        # of levels left unused: no array is cleared. Level 0 may be the caller's arrays
+        # already (operator_arrays): copying them onto themselves costs little.
         self._diag, self._wx, self._wy, self._inv = (
             ws.empty(name, (total,)) for name in ("d", "wx", "wy", "inv"))
         self._act = ws.empty("act", (total,), np.bool_)
@@ -394,6 +401,20 @@ class Hierarchy:
         self._x, self._b, self._r = (ws.empty(name, (total,)) for name in ("x", "b", "r"))
         for k in range(levels):
             _clear_ring(self._r, *self._meta[k])
+
+    @staticmethod
+    def operator_arrays(
+        shape: tuple[int, int], workspace: Workspace
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return ``diag, wx, wy`` arrays of ``shape`` that are the hierarchy's own level 0.
+
+        An operator assembled into them and given to a hierarchy built with the same
+        ``workspace`` is not copied (three arrays fewer through the caches each step).
+        """
+        total = sum(ny * nx for ny, nx in _level_shapes(shape))
+        n = shape[0] * shape[1]
+        return tuple(  # type: ignore[return-value]
+            workspace.empty(name, (total,))[:n].reshape(shape) for name in ("d", "wx", "wy"))
 
     def solve(
         self, rhs: np.ndarray, guess: np.ndarray, rtol: float, maxiter: int

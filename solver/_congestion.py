@@ -33,7 +33,8 @@ error a quarter of that adds nothing the discretisation does not already have; s
 to 0.1 % cost three times the iterations for the same areas (docs/model.md).
 
 All the work is on the bounding box of the covered water points (plus ``extend + 1``
-cells); the only whole-grid passes are the ``phi <= 0`` test and the output copies.
+cells), found within the rows and columns the caller says hold them (a simulation's
+band); :meth:`Congestion.correction` returns the pressure gradient on that box only.
 """
 
 from __future__ import annotations
@@ -41,10 +42,12 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-import numpy as np
 import cv2
+import numpy as np
+from numba import njit, prange
 
 from ._errors import SolverError
+from ._kernels import PARALLEL
 from ._multigrid import Hierarchy
 from ._pressure import (
     MAT, assemble, classify, extend_into_water, free_negative, gradient, on_unknowns
@@ -130,25 +133,44 @@ def part_of(within: tuple[slice, slice] | None, shape: tuple[int, int]) -> tuple
 
 
 def covered_window(
-    covered: np.ndarray,
-    pad: int,
-    within: tuple[slice, slice] | None = None,
-    shape: tuple[int, int] | None = None,
+    phi: np.ndarray, solid: np.ndarray, pad: int, within: tuple[slice, slice] | None = None
 ) -> tuple[slice, slice] | None:
-    """Return the rows and columns holding ``covered`` points, widened by ``pad``.
+    """Return the rows and columns holding covered water points, widened by ``pad``.
 
-    ``covered`` is the part ``within`` (plain bounds, see :func:`part_of`; default the
-    whole) of a grid of ``shape`` (default ``covered``'s); the window is in that grid's
-    indices, clipped to it. None when nothing is covered.
+    Covered water is ``phi <= 0`` off ``solid``; only the part ``within`` (rows,
+    columns; default the whole grid) is searched. The window is clipped to the grid;
+    None when nothing is covered.
     """
-    rows = np.flatnonzero(covered.any(axis=1))
-    if rows.size == 0:
+    rows, cols = part_of(within, phi.shape)
+    j0, j1, i0, i1 = _covered_bounds(phi, solid, rows.start, rows.stop, cols.start, cols.stop)
+    if j0 > j1:
         return None
-    cols = np.flatnonzero(covered[rows[0]: rows[-1] + 1].any(axis=0))
-    ny, nx = covered.shape if shape is None else shape
-    j, i = (0, 0) if within is None else (within[0].start, within[1].start)
-    return (slice(max(j + rows[0] - pad, 0), min(j + rows[-1] + pad + 1, ny)),
-            slice(max(i + cols[0] - pad, 0), min(i + cols[-1] + pad + 1, nx)))
+    ny, nx = phi.shape
+    return (slice(max(j0 - pad, 0), min(j1 + pad + 1, ny)),
+            slice(max(i0 - pad, 0), min(i1 + pad + 1, nx)))
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _covered_bounds(phi, solid, r0, r1, c0, c1):
+    """First and last row and column of covered water in rows r0:r1, columns c0:c1."""
+    j0, j1, i0, i1 = r1, r0 - 1, c1, c0 - 1
+    for j in prange(r0, r1):
+        pr, sr = phi[j], solid[j]
+        first, last = c1, c0 - 1
+        for i in range(c0, c1):
+            if pr[i] <= 0.0 and not sr[i]:
+                first = i
+                break
+        if first < c1:
+            for i in range(c1 - 1, first - 1, -1):
+                if pr[i] <= 0.0 and not sr[i]:
+                    last = i
+                    break
+            j0 = min(j0, j)
+            j1 = max(j1, j)
+            i0 = min(i0, first)
+            i1 = max(i1, last)
+    return j0, j1, i0, i1
 
 
 def label_patches(covered: np.ndarray, out: np.ndarray | None = None) -> tuple[np.ndarray, int]:
@@ -177,8 +199,7 @@ class _Box:
         within: tuple[slice, slice] | None = None, workspace: Workspace | None = None,
     ) -> None:
         ws = Workspace() if workspace is None else workspace
-        within = part_of(within, phi.shape)
-        window = covered_window((phi[within] <= 0.0) & ~solid[within], pad, within, phi.shape)
+        window = covered_window(phi, solid, pad, within)
         self.mats = self.unknowns = 0
         if window is None:
             return

@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit, prange
 from scipy import ndimage
 
-from ._congestion import covered_window, label_patches, part_of
+from ._congestion import covered_window, label_patches
 from ._kernels import PARALLEL
 from ._reinit import label_areas
 
@@ -85,9 +85,7 @@ class AreaRecord:
         return self._near is not None
 
     def _label(self, phi: np.ndarray, within: tuple[slice, slice] | None) -> bool:
-        within = part_of(within, phi.shape)
-        # land is never covered
-        window = covered_window(phi[within] <= 0.0, 2 * self.reach, within, phi.shape)
+        window = covered_window(phi, self.solid, 2 * self.reach, within)
         if window is None:
             self._labels = None
             return False

@@ -115,9 +115,11 @@ def _prolong_row(o, nx, oc, cnx, j, xc, inv, scale, x):
     row = o + j * nx
     crow = oc + ((j + 1) // 2) * cnx
     xr, ir, cr = x[row: row + nx], inv[row: row + nx], xc[crow: crow + cnx]
-    for i in range(1, nx - 1):
-        if ir[i] != 0.0:
-            xr[i] += scale * cr[(i + 1) // 2]
+    for ic in range(1, cnx - 1):  # fine columns 2 ic - 1 and 2 ic (the latter may be
+        v = scale * cr[ic]          # the ring, where inv is 0)
+        i = 2 * ic - 1
+        xr[i] += v * (ir[i] != 0.0)
+        xr[i + 1] += v * (ir[i + 1] != 0.0)
 
 
 @njit(cache=True, parallel=PARALLEL)
@@ -145,10 +147,30 @@ def _prolong_par(o, ny, nx, oc, cnx, xc, inv, scale, x):
 
 
 @njit(cache=True)
-def _smooth(meta, k, x, b, inv, wx, wy, tmp, first):
-    """Red-black Gauss-Seidel on level k, starting with colour ``first``."""
+def _start_row(o, nx, j, x, b, inv):
+    """Row j of the first half-sweep from x = 0: colour 0 is ``b / diag``, colour 1 is 0.
+
+    Its neighbours are all 0, so the sweep needs no stencil (nor the zeroing before it).
+    """
+    row = o + j * nx
+    xc, bc, ic = x[row: row + nx], b[row: row + nx], inv[row: row + nx]
+    xc[0] = xc[nx - 1] = 0.0
+    for i in range(1, nx - 1):
+        xc[i] = ((i + j + 1) & 1) * ic[i] * bc[i]
+
+
+@njit(cache=True, parallel=PARALLEL)
+def _start_par(o, ny, nx, x, b, inv):
+    for j in prange(1, ny - 1):
+        _start_row(o, nx, j, x, b, inv)
+
+
+@njit(cache=True)
+def _smooth(meta, k, x, b, inv, wx, wy, tmp, first, colours):
+    """Red-black Gauss-Seidel on level k: ``colours`` half-sweeps from colour ``first``."""
     o, ny, nx = meta[k, 0], meta[k, 1], meta[k, 2]
-    for colour in (first, 1 - first):
+    for c in range(colours):
+        colour = (first + c) % 2
         if ny * nx >= SERIAL_BELOW:
             _sweep_par(o, ny, nx, x, b, inv, wx, wy, tmp, colour)
         else:
@@ -163,8 +185,15 @@ def _vcycle(meta, diag, inv, wx, wy, x, b, r, chol, points, scale):
     for k in range(levels - 1):
         o, ny, nx = meta[k, 0], meta[k, 1], meta[k, 2]
         oc, cny, cnx = meta[k + 1, 0], meta[k + 1, 1], meta[k + 1, 2]
-        x[o : o + ny * nx] = 0.0
-        _smooth(meta, k, x, b, inv, wx, wy, r, 0)
+        # Red from zero, then black.
+        x[o: o + nx] = 0.0
+        x[o + (ny - 1) * nx: o + ny * nx] = 0.0
+        if ny * nx >= SERIAL_BELOW:
+            _start_par(o, ny, nx, x, b, inv)
+        else:
+            for j in range(1, ny - 1):
+                _start_row(o, nx, j, x, b, inv)
+        _smooth(meta, k, x, b, inv, wx, wy, r, 1, 1)
         if ny * nx >= SERIAL_BELOW:
             _residual_par(o, ny, nx, x, b, diag, wx, wy, r)
             _restrict_par(o, nx, oc, cny, cnx, r, b)
@@ -196,7 +225,7 @@ def _vcycle(meta, diag, inv, wx, wy, x, b, r, chol, points, scale):
         else:
             for j in range(1, ny - 1):
                 _prolong_row(o, nx, oc, cnx, j, x, inv, scale, x)
-        _smooth(meta, k, x, b, inv, wx, wy, r, 1)
+        _smooth(meta, k, x, b, inv, wx, wy, r, 1, 2)
 
 
 # CG's reductions may reassociate their sums: in order, each add waits on the last,

@@ -120,11 +120,13 @@ def _shore_case(kind: str) -> None:
             touching = shore._touches(sim.phi, solid)
     covered = sim.phi <= 0
     parts = ndimage.label(covered)[1]
+    specks = shore._outside_the_largest(covered)
     gap = ndimage.distance_transform_edt(~solid)[covered].min() if covered.any() else np.nan
     print(f"  {kind}, no growth: area / start every 3 h (onshore to 24 h, then offshore):\n"
           f"    {' '.join(f'{r:.3f}' for r in ratios)}\n"
           f"    along-shore extent {extent0:.0f} m -> {extent:.0f} m at 24 h, at the shore "
-          f"{touching}; after 8 h offshore {parts} patch(es), {gap:.1f} cells from land; "
+          f"{touching}; after 8 h offshore {parts} patch(es) ({specks} points outside the "
+          f"largest), {gap:.1f} cells from land; "
           f"land covered: {watch.lowest <= 0}")
 
     growth = shore.KM_PER_DAY

@@ -17,20 +17,22 @@ to the right-hand side), so no drift goes through the shore; zero flux at the gr
 (``p = 0``, a Dirichlet value for their neighbours) and the rest is solved again, until
 no value is negative (at most ``max_rounds`` solves); values negative by less than the
 solve's own tolerance (``rtol`` of the largest pressure: a few points by the free front)
-are freed without solving again, which would change their neighbours by less. A freed point exerts no push on the
-land (its land faces carry no pressure gradient), so a mat drifted offshore keeps ``U``.
+are freed without solving again, which would change their neighbours by less. A freed
+point exerts no push on the land (its land faces carry no pressure gradient), so a mat
+drifted offshore keeps ``U``.
 
 The linear system is the SPD operator of ``-Laplace`` on the unknown points, assembled
 on the box's grid as a five-point stencil and solved by CG preconditioned with an
 aggregation multigrid V-cycle built for it (:mod:`solver._multigrid`), from the last
 call's pressure as the first guess: a mat moves a fraction of a cell a step, so its
-pressure changes little and one or two iterations suffice. The tolerance
-(:data:`RTOL`) is set by the discrete pressure's own jitter: as the free front crosses
-grid points its ghost-fluid coefficients jump, and the exact discrete pressures of two
-consecutive steps of a held mat differ by about 4 % in energy where the front moved a
-quarter of a cell, some thirty times what the continuous pressure moves. An algebraic
-error a quarter of that adds nothing the discretisation does not already have; solving
-to 0.1 % cost three times the iterations for the same areas (docs/model.md).
+pressure changes little and two iterations suffice. The tolerance (:data:`RTOL`) is set
+by the discrete pressure's own jitter: as the free front crosses grid points its
+ghost-fluid coefficients jump, and the exact discrete pressures of two consecutive steps
+of a held mat differ by about 4 % in energy where the front moved a quarter of a cell,
+some thirty times what the continuous pressure moves. An algebraic error an eighth of
+that leaves the areas where a tolerance of 1e-3 puts them (docs/model.md: a patch
+grazing an island keeps 99.2 % of its area at 5e-3 and 99.3 % at 1e-3, but 98.2 % at
+1e-2), for two CG iterations a step instead of three.
 
 All the work is on the bounding box of the covered water points (plus ``extend + 1``
 cells), found within the rows and columns the caller says hold them (a simulation's
@@ -59,7 +61,7 @@ __all__ = [
 ]
 
 #: The pressure's tolerance: the error's energy at most RTOL**2 of the solution's.
-RTOL = 1e-2
+RTOL = 5e-3
 
 
 

@@ -43,6 +43,15 @@ def _touches(phi, solid):
     return ((phi <= 0) & ndimage.binary_dilation(solid)).any()
 
 
+def _outside_the_largest(covered):
+    """Covered points not in the largest 4-connected patch."""
+    labels, count = ndimage.label(covered)
+    if count == 0:
+        return 0
+    sizes = np.bincount(labels.ravel())[1:]
+    return int(sizes.sum() - sizes.max())
+
+
 class _Watch:
     """Records the lowest phi on land after every step."""
 
@@ -84,11 +93,10 @@ def test_onshore_drift_piles_the_patch_up_along_the_shore_then_it_leaves_whole(k
     assert watch.lowest > 0.0, "land was covered"
     assert sim.covered_area() == pytest.approx(a0, rel=0.10)
     covered = sim.phi <= 0
-    # One patch: specks that the tails' tips leave (no point half a cell inside their
-    # front, a few hundredths of a cell) are below what the grid resolves.
-    labels, count = ndimage.label(covered)
-    depth = ndimage.minimum(sim.phi, labels, np.arange(1, count + 1))
-    assert np.count_nonzero(np.asarray(depth) < -0.5 * H) == 1, "it did not leave as one patch"
+    # One patch. The thin tails' tips may leave specks of a point or two (measured: 0 to
+    # 0.3 of a cell's area, changing with the steps and the pressure's tolerance), below
+    # what the grid resolves; a piece torn off the 330-point mat would be far more.
+    assert _outside_the_largest(covered) <= 4, "it did not leave as one patch"
     to_land = ndimage.distance_transform_edt(~solid)
     assert to_land[covered].min() > 2.0, "still at the shore"
 

@@ -179,36 +179,42 @@ def _smooth(meta, k, x, b, inv, wx, wy, tmp, first, colours):
 
 
 @njit(cache=True)
-def _vcycle(meta, diag, inv, wx, wy, x, b, r, chol, points, scale):
-    """One V-cycle from a zero guess: level 0's ``x`` from its ``b`` (``r``: scratch)."""
+def _vcycle(meta, diag, inv, wx, wy, x, b0, b, r, chol, points, scale):
+    """One V-cycle from a zero guess: level 0's ``x`` from ``b0``.
+
+    ``b`` holds the coarse levels' right-hand sides (its level 0 part is not read), ``r``
+    is scratch.
+    """
     levels = meta.shape[0]
     for k in range(levels - 1):
+        bk = b0 if k == 0 else b
         o, ny, nx = meta[k, 0], meta[k, 1], meta[k, 2]
         oc, cny, cnx = meta[k + 1, 0], meta[k + 1, 1], meta[k + 1, 2]
         # Red from zero, then black.
         x[o: o + nx] = 0.0
         x[o + (ny - 1) * nx: o + ny * nx] = 0.0
         if ny * nx >= SERIAL_BELOW:
-            _start_par(o, ny, nx, x, b, inv)
+            _start_par(o, ny, nx, x, bk, inv)
         else:
             for j in range(1, ny - 1):
-                _start_row(o, nx, j, x, b, inv)
-        _smooth(meta, k, x, b, inv, wx, wy, r, 1, 1)
+                _start_row(o, nx, j, x, bk, inv)
+        _smooth(meta, k, x, bk, inv, wx, wy, r, 1, 1)
         if ny * nx >= SERIAL_BELOW:
-            _residual_par(o, ny, nx, x, b, diag, wx, wy, r)
+            _residual_par(o, ny, nx, x, bk, diag, wx, wy, r)
             _restrict_par(o, nx, oc, cny, cnx, r, b)
         else:
             for j in range(1, ny - 1):
-                _residual_row(o, nx, j, x, b, diag, wx, wy, r)
+                _residual_row(o, nx, j, x, bk, diag, wx, wy, r)
             for jc in range(1, cny - 1):
                 _restrict_row(o, nx, oc, cnx, jc, r, b)
     # The coarsest level, exactly: L L^T x = b.
     o, ny, nx = meta[levels - 1, 0], meta[levels - 1, 1], meta[levels - 1, 2]
+    bk = b0 if levels == 1 else b
     x[o : o + ny * nx] = 0.0
     n = points.size
     y = np.empty(n)
     for a in range(n):
-        s = b[o + points[a]]
+        s = bk[o + points[a]]
         for c in range(a):
             s -= chol[a, c] * y[c]
         y[a] = s / chol[a, a]
@@ -218,6 +224,7 @@ def _vcycle(meta, diag, inv, wx, wy, x, b, r, chol, points, scale):
             s -= chol[c, a] * x[o + points[c]]
         x[o + points[a]] = s / chol[a, a]
     for k in range(levels - 2, -1, -1):
+        bk = b0 if k == 0 else b
         o, ny, nx = meta[k, 0], meta[k, 1], meta[k, 2]
         oc, cnx = meta[k + 1, 0], meta[k + 1, 2]
         if ny * nx >= SERIAL_BELOW:
@@ -225,7 +232,7 @@ def _vcycle(meta, diag, inv, wx, wy, x, b, r, chol, points, scale):
         else:
             for j in range(1, ny - 1):
                 _prolong_row(o, nx, oc, cnx, j, x, inv, scale, x)
-        _smooth(meta, k, x, b, inv, wx, wy, r, 1, 2)
+        _smooth(meta, k, x, bk, inv, wx, wy, r, 1, 2)
 
 
 # CG's reductions may reassociate their sums: in order, each add waits on the last,
@@ -500,7 +507,6 @@ class Hierarchy:
     def _cycle(self, r: np.ndarray) -> np.ndarray:
         """Return one V-cycle from a zero guess applied to ``r`` (flat), a view."""
         n = r.size
-        self._b[:n] = r
         _vcycle(
             self._meta,
             self._diag,
@@ -508,6 +514,7 @@ class Hierarchy:
             self._wx,
             self._wy,
             self._x,
+            np.ascontiguousarray(r, dtype=float),
             self._b,
             self._r,
             self._chol,

@@ -30,6 +30,7 @@ __all__ = [
     "gradient_error",
     "touches_land",
     "grow_band",
+    "patches_window",
 ]
 #: Run the tile loops on several threads (numba ``prange``): on 2 cores the growth pass
 #: of the observed-map front at 1000 cells takes 7 ms instead of 34 (benchmarks/step.py).
@@ -604,3 +605,42 @@ def grow_band(tiles, flags, rings, mark):
     ``mark`` is a zeroed uint8 array of the tile grid's shape, left zeroed on return.
     """
     return dilate_tiles(tiles, rings, mark, flags, True)
+
+
+@njit(cache=True)
+def _edge_hits(phi, solid, fixed, along_x, lo, hi):
+    """First and last index of covered water on one grid edge (row or column ``fixed``)."""
+    first, last = hi, lo - 1
+    for k in range(lo, hi):
+        j, i = (fixed, k) if along_x else (k, fixed)
+        if phi[j, i] <= 0.0 and not solid[j, i]:
+            first = min(first, k)
+            last = k
+    return first, last
+
+
+@njit(cache=True)
+def patches_window(tiles, phi, solid):
+    """Return rows j0:j1 and columns i0:i1 that hold every patch: the band's and the edges'.
+
+    A patch's edge, at its front or along the shore (held near 0 there), is in the band,
+    so a covered point outside the band's bounding box lies on a straight run of covered
+    points off the band that ends on the grid's open edge (a patch reaching the edge has
+    no front there): the covered points on the grid's four edges widen the box to them.
+    """
+    ny, nx = phi.shape
+    j0, j1, i0, i1 = ny, 0, nx, 0
+    for t in range(tiles.shape[0]):
+        tj0, tj1, ti0, ti1 = _bounds(tiles, t, ny, nx)
+        j0, j1, i0, i1 = min(j0, tj0), max(j1, tj1), min(i0, ti0), max(i1, ti1)
+    for fixed, along_x in ((0, True), (ny - 1, True), (0, False), (nx - 1, False)):
+        first, last = _edge_hits(phi, solid, fixed, along_x, 0, nx if along_x else ny)
+        if first > last:
+            continue
+        if along_x:
+            j0, j1 = min(j0, fixed), max(j1, fixed + 1)
+            i0, i1 = min(i0, first), max(i1, last + 1)
+        else:
+            i0, i1 = min(i0, fixed), max(i1, fixed + 1)
+            j0, j1 = min(j0, first), max(j1, last + 1)
+    return j0, j1, i0, i1

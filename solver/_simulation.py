@@ -620,27 +620,6 @@ class Simulation:
 
 def _tiles_window(tiles: np.ndarray, phi: np.ndarray, solid: np.ndarray
                   ) -> tuple[slice, slice]:
-    """Return rows and columns that hold every patch: the band's tiles' and the edges'.
-
-    A patch's edge, at its front or along the shore (held near 0 there), is in the band,
-    so a covered point outside the band's bounding box lies on a straight run of covered
-    points off the band that ends on the grid's open edge (a patch reaching the edge has
-    no front there): the covered points on the grid's four edges widen the box to it.
-    """
-    t = _kernels.TILE
-    ny, nx = phi.shape
-    j0, j1 = int(tiles[:, 0].min()) * t, min((int(tiles[:, 0].max()) + 1) * t, ny)
-    i0, i1 = int(tiles[:, 1].min()) * t, min((int(tiles[:, 1].max()) + 1) * t, nx)
-    for row, along_x in ((0, True), (ny - 1, True), (0, False), (nx - 1, False)):
-        line = (phi[row], solid[row]) if along_x else (phi[:, row], solid[:, row])
-        hit = np.flatnonzero((line[0] <= 0.0) & ~line[1])
-        if not hit.size:
-            continue
-        lo, hi = int(hit[0]), int(hit[-1]) + 1
-        if along_x:
-            j0, j1 = min(j0, row), max(j1, row + 1)
-            i0, i1 = min(i0, lo), max(i1, hi)
-        else:
-            i0, i1 = min(i0, row), max(i1, row + 1)
-            j0, j1 = min(j0, lo), max(j1, hi)
+    """Return rows and columns that hold every patch (``_kernels.patches_window``)."""
+    j0, j1, i0, i1 = _kernels.patches_window(tiles, phi, solid)
     return slice(j0, j1), slice(i0, i1)

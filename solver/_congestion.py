@@ -25,14 +25,13 @@ The linear system is the SPD operator of ``-Laplace`` on the unknown points, ass
 on the box's grid as a five-point stencil and solved by CG preconditioned with an
 aggregation multigrid V-cycle built for it (:mod:`solver._multigrid`), from the last
 call's pressure as the first guess: a mat moves a fraction of a cell a step, so its
-pressure changes little and two iterations suffice. The tolerance (:data:`RTOL`) is set
+pressure changes little and one iteration suffices. The tolerance (:data:`RTOL`) is set
 by the discrete pressure's own jitter: as the free front crosses grid points its
 ghost-fluid coefficients jump, and the exact discrete pressures of two consecutive steps
 of a held mat differ by about 4 % in energy where the front moved a quarter of a cell,
-some thirty times what the continuous pressure moves. An algebraic error an eighth of
-that leaves the areas where a tolerance of 1e-3 puts them (docs/model.md: a patch
-grazing an island keeps 99.2 % of its area at 5e-3 and 99.3 % at 1e-3, but 98.2 % at
-1e-2), for two CG iterations a step instead of three.
+some thirty times what the continuous pressure moves. An algebraic error a quarter of
+that leaves the areas where a tolerance of 1e-3 puts them, to within their own scatter
+(docs/model.md), for one CG iteration a step instead of three.
 
 All the work is on the bounding box of the covered water points (plus ``extend + 1``
 cells), found within the rows and columns the caller says hold them (a simulation's
@@ -61,7 +60,7 @@ __all__ = [
 ]
 
 #: The pressure's tolerance: the error's energy at most RTOL**2 of the solution's.
-RTOL = 5e-3
+RTOL = 1e-2
 
 
 

@@ -50,7 +50,7 @@ def test_a_mat_growing_against_a_shore_does_not_depend_on_the_number_of_frames()
 def test_an_observed_map_converges_as_the_grid_is_refined():
     # The Gaofen-1 map of 2021-05-30, cleaned at min_patch (500 m) on its own grid, a day of
     # growth (15 m/h) and drift. (The 500, 1000 and 1500 cells take minutes: 415.2,
-    # 416.2, 416.5 km^2 at the start, 647.1, 654.1, 655.6 at the end, measured by
+    # 416.2, 416.5 km^2 at the start, 650.3, 662.3, 667.5 at the end, measured by
     # benchmarks/convergence.py; here 400 and 700 cells, both finer than min_patch.)
     base = scenario.load_scenario(EXAMPLES / "taihu_bloom_map.toml")
     if not base.seed_map.file.is_file():

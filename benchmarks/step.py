@@ -170,7 +170,7 @@ def interleaved_medians(
             sim.step()
     times: list[list[float]] = [[] for _ in sims]
     while len(times[0]) < steps:
-        for sim, out in zip(sims, times):
+        for sim, out in zip(sims, times, strict=True):
             for _ in range(min(block, steps - len(out))):
                 t0 = time.perf_counter()
                 sim.step()

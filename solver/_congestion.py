@@ -51,7 +51,13 @@ from ._errors import SolverError
 from ._kernels import PARALLEL
 from ._multigrid import Hierarchy
 from ._pressure import (
-    MAT, assemble, classify, extend_into_water, free_negative, gradient, on_unknowns
+    MAT,
+    assemble,
+    classify,
+    extend_into_water,
+    free_negative,
+    gradient,
+    on_unknowns,
 )
 from ._workspace import Workspace
 

@@ -366,7 +366,7 @@ def _cholesky(o, nx, diag, wx, wy, points):
 
 
 def _level_shapes(shape: tuple[int, int]) -> list[tuple[int, int]]:
-    """The grids of the levels (each with its ring), down to 3 x 3."""
+    """Return the grids of the levels (each with its ring), down to 3 x 3."""
     shapes = [tuple(shape)]
     while shapes[-1][0] > 3 or shapes[-1][1] > 3:
         ny, nx = shapes[-1]

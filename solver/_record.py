@@ -222,7 +222,7 @@ def _overlaps(labels, n, old, dj, di, solid):
 
 @njit(cache=True)
 def _largest_label(labels, j, i):
-    """The largest label among (j, i) and its 8 neighbours (the 3 x 3 maximum filter)."""
+    """Return the largest label among (j, i) and its 8 neighbours (a 3 x 3 maximum)."""
     ny, nx = labels.shape
     best = 0
     for jj in range(max(j - 1, 0), min(j + 2, ny)):

@@ -443,7 +443,8 @@ class Congestion:
         gradient(kind, act, singular, p, box.phi, uxb, uyb, dx, dy, gx, gy)
         extend_into_water(gx, gy, kind, extend_cells)
         inner = (slice(1, -1), slice(1, -1))
-        self._pressure = (phi.shape, window, p[inner].copy())
+        # p is this call's own array (the solve's, or the first guess): kept, not copied.
+        self._pressure = (phi.shape, window, p[inner])
         stats = CongestionStats(
             mat_points=box.mats,
             unknowns=unknowns,

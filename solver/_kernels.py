@@ -614,7 +614,8 @@ def _edge_hits(phi, solid, fixed, along_x, lo, hi):
     for k in range(lo, hi):
         j, i = (fixed, k) if along_x else (k, fixed)
         if phi[j, i] <= 0.0 and not solid[j, i]:
-            first = min(first, k)
+            if first == hi:
+                first = k
             last = k
     return first, last
 
